@@ -1,0 +1,134 @@
+//! The command line: argument parsing and the edge where models are read
+//! from files and results written to disk.
+
+pub mod output;
+
+use crate::cases::{case, CASES};
+use crate::config::{ConfigError, Model};
+use anyhow::{Context, Result};
+use clap::{Args, Parser, Subcommand};
+use std::path::{Path, PathBuf};
+
+/// vamp: a beam damped by a DC generator through a near-singular dyad.
+#[derive(Debug, Parser)]
+#[command(name = "vamp", version, about, long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Run one model and write its time series and summary.
+    Simulate {
+        #[command(flatten)]
+        model: ModelArgs,
+        /// Folder for timeseries.csv and summary.json.
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Linear modal analysis about the rest state.
+    Modes {
+        #[command(flatten)]
+        model: ModelArgs,
+        /// Print JSON instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// List the built-in cases.
+    Cases,
+}
+
+/// Where a model comes from: a built-in case, a model file, overrides.
+#[derive(Debug, Args)]
+pub struct ModelArgs {
+    /// A built-in case (see `vamp cases`); without it, MODEL.md's defaults.
+    #[arg(long)]
+    pub case: Option<String>,
+    /// A model TOML file, applied on top of the case.
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Override one key, e.g. --set generator.resistance=open (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub sets: Vec<String>,
+}
+
+impl ModelArgs {
+    /// The model these arguments describe, validated.
+    pub fn load(&self) -> Result<Model> {
+        let base = match &self.case {
+            Some(name) => case(name)?,
+            None => Model::default(),
+        };
+        let model = match &self.config {
+            Some(path) => overlay_file(&base, path)?,
+            None => base,
+        };
+        let model = model.with_overrides(&self.sets)?;
+        model.validate()?;
+        Ok(model)
+    }
+}
+
+/// Apply a model file's keys on top of `base`.
+pub fn overlay_file(base: &Model, path: &Path) -> Result<Model> {
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("cannot read model file {}", path.display()))?;
+    let file: toml::Table = text
+        .parse()
+        .map_err(|e: toml::de::Error| ConfigError::Parse(format!("{}: {e}", path.display())))?;
+    let mut table = base.to_table();
+    for (section, value) in file {
+        match (table.get_mut(&section), value) {
+            (Some(toml::Value::Table(dst)), toml::Value::Table(src)) => {
+                for (k, v) in src {
+                    dst.insert(k, v);
+                }
+            }
+            (_, value) => {
+                table.insert(section, value);
+            }
+        }
+    }
+    Model::from_table(table).with_context(|| format!("in model file {}", path.display()))
+}
+
+/// Run the command line.
+pub fn run(cli: Cli) -> Result<()> {
+    match cli.command {
+        Command::Simulate { model, out } => {
+            let m = model.load()?;
+            let run = crate::sim::simulate(&m)?;
+            output::write_run(&out, &m, &run)?;
+            let s = &run.summary;
+            eprintln!(
+                "{}: status {}{}, decay rate {} 1/s (energy), {} 1/s (envelope), settling {:.3} s, {} steps in {:.1} ms",
+                out.display(),
+                serde_json::to_string(&s.status)?.trim_matches('"'),
+                s.limit_time.map(|t| format!(" at t = {t:.4} s")).unwrap_or_default(),
+                output::opt(s.decay_rate_energy),
+                output::opt(s.decay_rate_envelope),
+                s.settling_time,
+                s.steps,
+                s.wall_time_s * 1e3
+            );
+            Ok(())
+        }
+        Command::Modes { model, json } => {
+            let m = model.load()?;
+            let rep = crate::sim::modal_analysis(&m)?;
+            if json {
+                println!("{}", serde_json::to_string_pretty(&rep)?);
+            } else {
+                print!("{}", output::modes_table(&rep));
+            }
+            Ok(())
+        }
+        Command::Cases => {
+            for c in CASES {
+                println!("{:<24} {}", c.name, c.about);
+            }
+            Ok(())
+        }
+    }
+}

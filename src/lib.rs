@@ -1,0 +1,25 @@
+//! vamp: velocity-amplified electromagnetic vibration damping.
+//!
+//! A flexible beam is damped by a DC generator driven through a two-arm
+//! mechanism (a dyad) that sits near its kinematic singularity, so a small
+//! beam motion turns the generator fast. This crate is the physics, free of
+//! I/O: configuration ([`config`]), the model's parts ([`model`]), the
+//! arm-length controller ([`control`]) and the simulator ([`sim`]).
+//!
+//! ```
+//! let model = vamp::cases::case("inertial-resistor").unwrap()
+//!     .with_overrides(&["simulation.duration=0.5"]).unwrap();
+//! let run = vamp::sim::simulate(&model).unwrap();
+//! assert_eq!(run.summary.status, vamp::sim::Status::Ok);
+//! assert!(run.summary.energy_audit_residual < 1e-6);
+//! ```
+
+pub mod cases;
+pub mod cli;
+pub mod config;
+pub mod control;
+pub mod model;
+pub mod sim;
+
+pub use config::Model;
+pub use sim::{simulate, Run, SimError, Status};

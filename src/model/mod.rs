@@ -1,0 +1,5 @@
+//! The physical parts of the model, each free of I/O: the beam, the dyad and the generator.
+
+pub mod beam;
+pub mod dyad;
+pub mod generator;

@@ -1,0 +1,11 @@
+//! Simulation: the coupled ODE, its stiff integrator, the run with its events
+//! and outputs, the scores, and the linear modal analysis.
+
+pub mod integrator;
+pub mod modal;
+pub mod run;
+pub mod scores;
+pub mod system;
+
+pub use modal::{modal_analysis, ModalReport};
+pub use run::{simulate, simulate_with, Run, RunOptions, SimError, Status, Summary, TimeSeries};

@@ -1,0 +1,111 @@
+//! Linear modal analysis about the rest state (MODEL.md section 7): the bare
+//! beam, the coupled undamped model and the coupled damped model.
+
+use super::run::{assemble, SimError};
+use crate::config::Model;
+use crate::model::beam::generalized_modes;
+use nalgebra::DMatrix;
+use serde::Serialize;
+use std::f64::consts::PI;
+
+/// An undamped mode.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Mode {
+    /// Natural frequency, Hz.
+    pub freq_hz: f64,
+}
+
+/// An oscillatory mode of the damped model.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct DampedMode {
+    /// |lambda| / 2 pi, Hz.
+    pub freq_hz: f64,
+    /// Im(lambda) / 2 pi, Hz.
+    pub damped_freq_hz: f64,
+    /// -Re(lambda) / |lambda|.
+    pub damping_ratio: f64,
+}
+
+/// The three analyses, lowest mode first.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ModalReport {
+    pub bare_beam: Vec<Mode>,
+    pub undamped: Vec<Mode>,
+    pub damped: Vec<DampedMode>,
+    /// Real eigenvalues of the damped model (the circuit's L/R pole, overdamped modes), 1/s.
+    pub real_poles: Vec<f64>,
+    /// d phi1 / d w_a at rest, rad/m.
+    pub dphi1_dw: f64,
+    /// d phi2 / d w_a at rest, rad/m.
+    pub dphi2_dw: f64,
+    /// Effective mass of the dyad at the attachment node at rest, kg.
+    pub added_mass_kg: f64,
+}
+
+/// Linearise about the rest state (w = 0, initial l2, at rest, I = 0).
+pub fn modal_analysis(model: &Model) -> Result<ModalReport, SimError> {
+    let asm = assemble(model)?;
+    let beam = &asm.beam;
+    let bare_beam = beam
+        .omega
+        .iter()
+        .map(|w| Mode {
+            freq_hz: w / (2.0 * PI),
+        })
+        .collect();
+    let sys = &asm.system;
+    let n = sys.layout.n;
+    let rest = vec![0.0; sys.layout.len];
+    let arm = sys.controller.arm(0.0);
+    let pr = sys.probe(&rest);
+    let it = sys.interact(&pr, &arm).map_err(|_| {
+        SimError::Setup(format!(
+            "the arms cannot reach the rest position w_a = 0 (|P - O| = {:.6} m)",
+            sys.dyad.reach([sys.x_a, 0.0])
+        ))
+    })?;
+    let rates = sys.dyad.rates(&it.pose, 1.0, 0.0, 0.0);
+    // undamped: (I + m u u^T) eta'' + Omega^2 eta = 0 in the bare modes
+    let m0 = it.added_mass;
+    let mc = DMatrix::from_fn(n, n, |i, j| {
+        f64::from(u8::from(i == j)) + m0 * sys.u[i] * sys.u[j]
+    });
+    let kc = DMatrix::from_fn(n, n, |i, j| if i == j { sys.omega2[i] } else { 0.0 });
+    let (w_und, _) = generalized_modes(&mc, &kc)?;
+    let undamped = w_und
+        .iter()
+        .map(|w| Mode {
+            freq_hz: w / (2.0 * PI),
+        })
+        .collect();
+    // damped: eigenvalues of the first-order Jacobian with the circuit closed
+    let jac = sys
+        .jacobian_dense(0.0, &rest)
+        .map_err(|_| SimError::Setup("the rest state is outside the model's domain".into()))?;
+    let eig = jac.complex_eigenvalues();
+    let mut damped = Vec::new();
+    let mut real_poles = Vec::new();
+    for l in eig.iter() {
+        let mag = l.norm();
+        if l.im.abs() <= 1e-9 * mag.max(1e-300) {
+            real_poles.push(l.re);
+        } else if l.im > 0.0 {
+            damped.push(DampedMode {
+                freq_hz: mag / (2.0 * PI),
+                damped_freq_hz: l.im / (2.0 * PI),
+                damping_ratio: -l.re / mag,
+            });
+        }
+    }
+    damped.sort_by(|a, b| a.freq_hz.total_cmp(&b.freq_hz));
+    real_poles.sort_by(|a, b| b.total_cmp(a));
+    Ok(ModalReport {
+        bare_beam,
+        undamped,
+        damped,
+        real_poles,
+        dphi1_dw: rates.phi_dot[0],
+        dphi2_dw: rates.phi_dot[1],
+        added_mass_kg: m0,
+    })
+}
