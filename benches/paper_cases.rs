@@ -1,1 +1,20 @@
-fn main() {}
+//! Wall time of the six paper cases, each 10 s simulated at the default
+//! (MODEL.md-converged) accuracy. Run with `cargo bench --bench paper_cases`.
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use std::hint::black_box;
+use vamp::cases::{case, CASES};
+use vamp::sim::simulate;
+
+fn paper_cases(c: &mut Criterion) {
+    let mut g = c.benchmark_group("paper_case_10s");
+    g.sample_size(30);
+    for cs in CASES {
+        let model = case(cs.name).unwrap();
+        g.bench_function(cs.name, |b| b.iter(|| simulate(black_box(&model)).unwrap()));
+    }
+    g.finish();
+}
+
+criterion_group!(benches, paper_cases);
+criterion_main!(benches);

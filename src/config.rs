@@ -348,6 +348,12 @@ impl Model {
         serde_path_to_error::deserialize(value).map_err(|e| {
             let path = e.path().to_string();
             let inner = e.into_inner().to_string();
+            // the path is given in front; drop the TOML reader's own "in `key`" line
+            let inner = inner
+                .lines()
+                .filter(|l| !l.starts_with("in `"))
+                .collect::<Vec<_>>()
+                .join(" ");
             let inner = inner.trim_end();
             if path.is_empty() || path == "." {
                 ConfigError::Parse(inner.to_string())

@@ -4,7 +4,7 @@
 //!
 //! The seam that everything else calls is [`simulate`].
 
-use super::integrator::{dense_value, Rodas};
+use super::integrator::{dense_value, Rodas, StiffSystem};
 use super::scores::{score, Scores};
 use super::system::{Coupled, Probe};
 use crate::config::{ConfigError, Model};
@@ -617,6 +617,20 @@ impl Driver {
         }
     }
 
+    /// Set to zero the states that have decayed 1e-30 below their error
+    /// allowance. An overdamped beam mode decays to subnormal numbers within
+    /// a fraction of a second when nothing re-excites it, and subnormal
+    /// arithmetic is two orders of magnitude slower; the change is far below
+    /// any tolerance.
+    fn flush_negligible(&mut self) {
+        let scale = self.system.error_scale();
+        for (v, s) in self.y.iter_mut().zip(scale) {
+            if v.abs() < 1e-30 * s {
+                *v = 0.0;
+            }
+        }
+    }
+
     /// Scalar dense outputs of the four functionals over the last step.
     fn dense_probe(&self) -> [Dense4; 4] {
         let sys = &self.system;
@@ -793,6 +807,7 @@ impl Driver {
         } else {
             std::mem::swap(&mut self.y, &mut self.rodas.y1);
             self.t = t1;
+            self.flush_negligible();
             self.pr = self.system.probe(&self.y);
         }
         if self.y.iter().any(|v| !v.is_finite()) {

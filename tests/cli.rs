@@ -1,0 +1,221 @@
+//! The command line end to end: outputs other tools read, and clear errors
+//! (never a panic) for bad input.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn vamp(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_vamp"))
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("vamp-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+#[test]
+fn simulate_writes_the_documented_files() {
+    let dir = tmp("sim");
+    let (code, _, err) = vamp(&[
+        "simulate",
+        "--case",
+        "inertial-control",
+        "--set",
+        "simulation.duration=2",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let csv = std::fs::read_to_string(dir.join("timeseries.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "t,w_attach,phi1,phi2,current,l2,beam_energy,reach_margin"
+    );
+    assert_eq!(lines.count(), 2001);
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    for key in [
+        "status",
+        "limit_time",
+        "decay_rate_energy",
+        "decay_rate_envelope",
+        "settling_time",
+        "min_reach_margin",
+        "final_l2",
+        "energy_audit_residual",
+        "steps",
+        "wall_time_s",
+    ] {
+        assert!(summary.get(key).is_some(), "summary.json lacks {key}");
+    }
+    assert_eq!(summary["status"], "ok");
+    assert!(summary["limit_time"].is_null());
+    // the model file written beside the results reruns the same design
+    let again = tmp("again");
+    let (code, _, err) = vamp(&[
+        "simulate",
+        "--config",
+        dir.join("model.toml").to_str().unwrap(),
+        "--out",
+        again.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let csv2 = std::fs::read_to_string(again.join("timeseries.csv")).unwrap();
+    assert_eq!(csv, csv2);
+}
+
+#[test]
+fn modes_json_has_the_documented_layout() {
+    let (code, out, err) = vamp(&["modes", "--case", "inertial-resistor", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert!(v["bare_beam"][0]["freq_hz"].as_f64().unwrap() > 2.5);
+    assert!(v["undamped"][0]["freq_hz"].as_f64().unwrap() < 2.0);
+    let d = &v["damped"][0];
+    assert!(d["freq_hz"].is_f64() && d["damped_freq_hz"].is_f64() && d["damping_ratio"].is_f64());
+    assert!(v["real_poles"][0].as_f64().unwrap() < -1000.0);
+    let (code, table, _) = vamp(&["modes", "--case", "inertial-resistor"]);
+    assert_eq!(code, 0);
+    assert!(table.contains("damping ratio"));
+}
+
+#[test]
+fn cases_lists_the_six_paper_cases() {
+    let (code, out, _) = vamp(&["cases"]);
+    assert_eq!(code, 0);
+    for name in [
+        "inertia-free-open",
+        "inertia-free-resistor",
+        "inertia-free-control",
+        "inertial-open",
+        "inertial-resistor",
+        "inertial-control",
+    ] {
+        assert!(out.contains(name));
+        assert!(std::path::Path::new(&format!("studies/paper/{name}.toml")).exists());
+    }
+}
+
+/// Each bad input: the words the error must contain.
+#[test]
+fn bad_input_gets_a_clear_error_and_no_panic() {
+    let cases: &[(&[&str], &[&str])] = &[
+        (
+            &["--set", "beam.lenght=1"],
+            &["beam.lenght", "unknown field"],
+        ),
+        (&["--set", "foo.bar=1"], &["foo"]),
+        (&["--set", "beam.length=-1"], &["beam.length", "-1", "> 0"]),
+        (&["--set", "beam.elements=0"], &["beam.elements", "0"]),
+        (&["--set", "mechanism.l1=0"], &["mechanism.l1", "> 0"]),
+        (
+            &["--set", "mechanism.mass=[-1.0, 1.0]"],
+            &["mechanism.mass[0]", "-1", ">= 0"],
+        ),
+        (
+            &["--set", "mechanism.inertia=[0.05, -0.1]"],
+            &["mechanism.inertia[1]", ">= 0"],
+        ),
+        (
+            &["--set", "mechanism.attach_node=1"],
+            &["mechanism.attach_node", "fixed"],
+        ),
+        (
+            &["--set", "mechanism.attach_node=12"],
+            &["mechanism.attach_node", "1 to 11"],
+        ),
+        (
+            &["--set", "initial.force_node=11"],
+            &["initial.force_node", "fixed"],
+        ),
+        (
+            &["--set", "mechanism.l2=0.1"],
+            &["cannot reach", "mechanism.l2"],
+        ),
+        (&["--set", "mechanism.pivot_height=2.0"], &["cannot reach"]),
+        (
+            &["--set", "generator.resistance=short"],
+            &["generator.resistance", "open"],
+        ),
+        (
+            &["--set", "generator.resistance=-5"],
+            &["generator.resistance", "-5"],
+        ),
+        (&["--set", "generator.joint=3"], &["generator.joint", "3"]),
+        (
+            &["--set", "beam.supports=free-free"],
+            &["beam.supports", "free-free"],
+        ),
+        (
+            &[
+                "--set",
+                "controller.kind=range-threshold",
+                "--set",
+                "controller.threshold=0",
+            ],
+            &["controller.threshold", "> 0"],
+        ),
+        (
+            &[
+                "--set",
+                "controller.kind=range-threshold",
+                "--set",
+                "controller.step=0.5",
+            ],
+            &["controller.step", "shorter"],
+        ),
+        (
+            &[
+                "--set",
+                "controller.kind=range-threshold",
+                "--set",
+                "controller.l2_min=0.3",
+            ],
+            &["controller.l2_min", "0.3"],
+        ),
+        (
+            &["--set", "initial.w_attach=0"],
+            &["initial.w_attach", "non-zero"],
+        ),
+        (
+            &["--set", "simulation.output_step=20"],
+            &["simulation.output_step", "duration"],
+        ),
+        (&["--set", "beam.length"], &["KEY=VALUE"]),
+        (
+            &["--case", "no-such-case"],
+            &["no-such-case", "inertial-control"],
+        ),
+        (
+            &["--config", "/nonexistent/model.toml"],
+            &["/nonexistent/model.toml"],
+        ),
+    ];
+    for (args, words) in cases {
+        let dir = tmp("bad");
+        let mut full = vec!["simulate"];
+        full.extend_from_slice(args);
+        full.extend_from_slice(&["--out", dir.to_str().unwrap()]);
+        let (code, _, err) = vamp(&full);
+        assert_eq!(code, 2, "{args:?} should fail cleanly: {err}");
+        assert!(!err.contains("panicked"), "{args:?} panicked: {err}");
+        for w in *words {
+            assert!(
+                err.contains(w),
+                "{args:?}: error `{}` does not mention `{w}`",
+                err.trim()
+            );
+        }
+        assert!(!dir.join("summary.json").exists());
+    }
+}

@@ -1,0 +1,851 @@
+//! Cross-check of `vamp::sim::simulate` against a second, independent
+//! formulation of MODEL.md written here from the page alone.
+//!
+//! # Formulation
+//!
+//! * Beam: physical finite-element coordinates `q` (the `w` and `theta` of
+//!   every node whose coordinate is not fixed by a support), consistent
+//!   Hermite-cubic mass matrix `M_b`, bending stiffness `K_b`, Rayleigh
+//!   damping `C_b = a M_b + b K_b` fitted to the first two bare-beam modes
+//!   (MODEL.md section 2).
+//! * Dyad: the two joint angles `phi = (phi1, phi2)` are kept as coordinates
+//!   with their own joint-space mass matrix `M_d(phi2)` (arm masses, centroidal
+//!   inertias and the rotor inertia on the generator joint) and the
+//!   centrifugal/Coriolis terms of the double pendulum.
+//! * Closure: the two constraint equations `g(q, phi, t) = P(phi, l2(t)) -
+//!   (x_a, w_a(q)) = 0` are enforced by Lagrange multipliers. At every
+//!   evaluation the augmented system
+//!
+//!   ```text
+//!   [ M   G^T ] [ x'' ]   [ F                  ]
+//!   [ G   0   ] [ lam ] = [ -(dG/dt) x' - g_tt ]
+//!   ```
+//!
+//!   is solved densely, with `x = (q, phi)`, `M = blockdiag(M_b, M_d)`,
+//!   `G = dg/dx` and the imposed arm-length terms in `g_tt`.
+//! * Generator: the current `I` is a state, `L dI/dt + (R_t + R) I + k_phi
+//!   omega = 0`, and the torque `k_phi I` acts on the generator joint.
+//! * Integration: classical fixed-step RK4. After every step the angles are
+//!   projected back onto the position constraint (Newton on `phi` with `q`
+//!   held) and the joint rates onto the velocity constraint, so the closure
+//!   residual stays at round-off level.
+//! * Control (MODEL.md section 5): joint-1 extrema are located by regula
+//!   falsi on the step length, the decision rule and the cycloidal ramp are
+//!   implemented as the page states them; ramp ends are step boundaries.
+//!
+//! The structural loss, the Joule loss and the actuator work (`lam . dg/dt`)
+//! are integrated alongside, so the formulation audits its own energy balance
+//! before it is compared with the crate.
+
+use nalgebra::{DMatrix, DVector, Matrix2, Vector2};
+use std::f64::consts::PI;
+use vamp::config::{ControllerKind, Elbow, Model, Resistance, Supports};
+
+/// The supported bare beam in physical finite-element coordinates.
+struct Beam {
+    m: DMatrix<f64>,
+    k: DMatrix<f64>,
+    c: DMatrix<f64>,
+    /// Index of the attachment node's `w` among the free coordinates.
+    attach: usize,
+    /// Initial shape: static deflection scaled to `initial.w_attach`.
+    q0: DVector<f64>,
+    /// Undamped circular frequencies of the bare beam, ascending.
+    omega: Vec<f64>,
+}
+
+impl Beam {
+    fn new(model: &Model) -> Beam {
+        let b = &model.beam;
+        let ne = b.elements;
+        let h = b.length / ne as f64;
+        let nd = 2 * (ne + 1);
+        let mu = b.density * b.area * h / 420.0;
+        let me = [
+            [156.0, 22.0 * h, 54.0, -13.0 * h],
+            [22.0 * h, 4.0 * h * h, 13.0 * h, -3.0 * h * h],
+            [54.0, 13.0 * h, 156.0, -22.0 * h],
+            [-13.0 * h, -3.0 * h * h, -22.0 * h, 4.0 * h * h],
+        ];
+        let ei = b.youngs_modulus * b.second_moment / (h * h * h);
+        let ke = [
+            [12.0, 6.0 * h, -12.0, 6.0 * h],
+            [6.0 * h, 4.0 * h * h, -6.0 * h, 2.0 * h * h],
+            [-12.0, -6.0 * h, 12.0, -6.0 * h],
+            [6.0 * h, 2.0 * h * h, -6.0 * h, 4.0 * h * h],
+        ];
+        let mut m_full = DMatrix::<f64>::zeros(nd, nd);
+        let mut k_full = DMatrix::<f64>::zeros(nd, nd);
+        for e in 0..ne {
+            for i in 0..4 {
+                for j in 0..4 {
+                    m_full[(2 * e + i, 2 * e + j)] += mu * me[i][j];
+                    k_full[(2 * e + i, 2 * e + j)] += ei * ke[i][j];
+                }
+            }
+        }
+        // (fixes w, fixes theta) at the left and the right end
+        let (left, right) = match b.supports {
+            Supports::PinnedPinned => ((true, false), (true, false)),
+            Supports::ClampedClamped => ((true, true), (true, true)),
+            Supports::ClampedPinned => ((true, true), (true, false)),
+            Supports::ClampedFree => ((true, true), (false, false)),
+        };
+        let mut fixed = vec![false; nd];
+        fixed[0] = left.0;
+        fixed[1] = left.1;
+        fixed[nd - 2] = right.0;
+        fixed[nd - 1] = right.1;
+        let free: Vec<usize> = (0..nd).filter(|&i| !fixed[i]).collect();
+        let nf = free.len();
+        let m = DMatrix::from_fn(nf, nf, |i, j| m_full[(free[i], free[j])]);
+        let k = DMatrix::from_fn(nf, nf, |i, j| k_full[(free[i], free[j])]);
+        let w_index = |node: usize| {
+            free.iter()
+                .position(|&d| d == 2 * (node - 1))
+                .expect("node with a free w")
+        };
+        let attach = w_index(model.mechanism.attach_node);
+        let force = w_index(model.initial.force_node);
+
+        // modes of K v = w^2 M v through the Cholesky factor of M
+        let l_inv = m
+            .clone()
+            .cholesky()
+            .expect("M positive definite")
+            .l()
+            .try_inverse()
+            .expect("invertible factor");
+        let a = &l_inv * &k * l_inv.transpose();
+        let a = (&a + a.transpose()) * 0.5;
+        let mut w2: Vec<f64> = a.symmetric_eigen().eigenvalues.iter().copied().collect();
+        w2.sort_by(|x, y| x.partial_cmp(y).unwrap());
+        let omega: Vec<f64> = w2.iter().map(|v| v.sqrt()).collect();
+        let (w1, w2) = (omega[0], omega[1]);
+        let zeta = b.damping_ratio;
+        let ra = 2.0 * zeta * w1 * w2 / (w1 + w2);
+        let rb = 2.0 * zeta / (w1 + w2);
+        let c = &m * ra + &k * rb;
+
+        let mut f = DVector::<f64>::zeros(nf);
+        f[force] = 1.0;
+        let q_unit = k.clone().cholesky().expect("K positive definite").solve(&f);
+        let q0 = &q_unit * (model.initial.w_attach / q_unit[attach]);
+
+        Beam {
+            m,
+            k,
+            c,
+            attach,
+            q0,
+            omega,
+        }
+    }
+
+    fn len(&self) -> usize {
+        self.m.nrows()
+    }
+}
+
+/// The two-arm dyad in joint coordinates, relative to its pivot `O`.
+struct Dyad {
+    l1: f64,
+    m: [f64; 2],
+    j: [f64; 2],
+    c: [f64; 2],
+    /// Rotor inertia added to joint 1 and joint 2.
+    rotor: [f64; 2],
+    /// `x` of `O` minus `x_a`.
+    offset: f64,
+    /// `y` of `O`.
+    height: f64,
+}
+
+impl Dyad {
+    /// Joint-space mass matrix.
+    fn mass(&self, phi2: f64) -> Matrix2<f64> {
+        let [m1, m2] = self.m;
+        let [j1, j2] = self.j;
+        let [c1, c2] = self.c;
+        let cross = m2 * self.l1 * c2 * phi2.cos();
+        let m11 = m1 * c1 * c1 + j1 + m2 * (self.l1 * self.l1 + c2 * c2) + 2.0 * cross + j2;
+        let m12 = m2 * c2 * c2 + cross + j2;
+        let m22 = m2 * c2 * c2 + j2;
+        Matrix2::new(m11 + self.rotor[0], m12, m12, m22 + self.rotor[1])
+    }
+
+    /// Centrifugal and Coriolis terms, on the left-hand side of the equations.
+    fn velocity_terms(&self, phi2: f64, w: Vector2<f64>) -> Vector2<f64> {
+        let hs = self.m[1] * self.l1 * self.c[1] * phi2.sin();
+        Vector2::new(-hs * (2.0 * w[0] * w[1] + w[1] * w[1]), hs * w[0] * w[0])
+    }
+
+    /// `P - O`.
+    fn end(&self, phi: Vector2<f64>, l2: f64) -> Vector2<f64> {
+        let s = phi[0] + phi[1];
+        Vector2::new(
+            self.l1 * phi[0].cos() + l2 * s.cos(),
+            self.l1 * phi[0].sin() + l2 * s.sin(),
+        )
+    }
+
+    /// `d(P - O) / d phi`.
+    fn jacobian(&self, phi: Vector2<f64>, l2: f64) -> Matrix2<f64> {
+        let s = phi[0] + phi[1];
+        let (a, b) = (l2 * s.sin(), l2 * s.cos());
+        Matrix2::new(
+            -self.l1 * phi[0].sin() - a,
+            -a,
+            self.l1 * phi[0].cos() + b,
+            b,
+        )
+    }
+
+    /// Where the beam wants `P - O` to be.
+    fn target(&self, w_a: f64) -> Vector2<f64> {
+        Vector2::new(-self.offset, w_a - self.height)
+    }
+
+    /// The terms of `d^2 (P - O) / dt^2` that do not contain `phi''`.
+    fn end_bias(&self, phi: Vector2<f64>, w: Vector2<f64>, l2: [f64; 3]) -> Vector2<f64> {
+        let s = phi[0] + phi[1];
+        let ws = w[0] + w[1];
+        let (c1, s1) = (phi[0].cos(), phi[0].sin());
+        let (c12, s12) = (s.cos(), s.sin());
+        let [l, dl, ddl] = l2;
+        Vector2::new(
+            -self.l1 * c1 * w[0] * w[0] - l * c12 * ws * ws - 2.0 * dl * s12 * ws + ddl * c12,
+            -self.l1 * s1 * w[0] * w[0] - l * s12 * ws * ws + 2.0 * dl * c12 * ws + ddl * s12,
+        )
+    }
+
+    /// `d(P - O) / d l2`.
+    fn arm_direction(&self, phi: Vector2<f64>) -> Vector2<f64> {
+        let s = phi[0] + phi[1];
+        Vector2::new(s.cos(), s.sin())
+    }
+}
+
+/// The imposed length of arm 2: constant, or one cycloidal ramp at a time.
+#[derive(Clone, Copy)]
+struct Arm {
+    length: f64,
+    /// `(t0, l_s)` of the running ramp.
+    ramp: Option<(f64, f64)>,
+    step: f64,
+    duration: f64,
+}
+
+impl Arm {
+    /// `(l2, l2', l2'')` at `t`.
+    fn at(&self, t: f64) -> [f64; 3] {
+        match self.ramp {
+            None => [self.length, 0.0, 0.0],
+            Some((t0, ls)) => {
+                let s = ((t - t0) / self.duration).clamp(0.0, 1.0);
+                let tr = self.duration;
+                [
+                    ls - self.step * (s - (2.0 * PI * s).sin() / (2.0 * PI)),
+                    -self.step / tr * (1.0 - (2.0 * PI * s).cos()),
+                    -self.step / (tr * tr) * 2.0 * PI * (2.0 * PI * s).sin(),
+                ]
+            }
+        }
+    }
+
+    fn ramp_end(&self) -> Option<f64> {
+        self.ramp.map(|(t0, _)| t0 + self.duration)
+    }
+}
+
+/// One run of the independent formulation on the output grid.
+#[derive(Default)]
+struct Series {
+    t: Vec<f64>,
+    w_attach: Vec<f64>,
+    phi1: Vec<f64>,
+    phi2: Vec<f64>,
+    current: Vec<f64>,
+    l2: Vec<f64>,
+    beam_energy: Vec<f64>,
+    /// Largest |E(0) - E(t) - D_s - D_j + W_a| / E(0) on the grid.
+    audit: f64,
+    /// Largest closure residual |P - (x_a, w_a)| on the grid, m.
+    residual: f64,
+    min_margin: f64,
+    ramp_starts: Vec<f64>,
+    /// Smallest slack of the reach-margin condition over the decisions that
+    /// passed the other two conditions, m (how close a decision came to flipping).
+    decision_slack: f64,
+}
+
+/// The coupled model in the Lagrange-multiplier formulation.
+struct Independent {
+    beam: Beam,
+    dyad: Dyad,
+    l1: f64,
+    elbow_right: bool,
+    k_phi: f64,
+    /// `R_t + R`, or `None` for an open circuit.
+    r_total: Option<f64>,
+    inductance: f64,
+    /// 0 for joint 1, 1 for joint 2.
+    gen: usize,
+    control: bool,
+    threshold: f64,
+    margin: f64,
+    l2_min: f64,
+    arm0: Arm,
+    limit_tolerance: f64,
+    duration: f64,
+    output_step: f64,
+}
+
+impl Independent {
+    fn new(model: &Model) -> Independent {
+        assert_eq!(
+            model.simulation.gravity, 0.0,
+            "gravity is not modelled here"
+        );
+        let mech = &model.mechanism;
+        let g = &model.generator;
+        let gen = (g.joint - 1) as usize;
+        let mut rotor = [0.0; 2];
+        rotor[gen] = g.rotor_inertia;
+        let r_total = match g.resistance {
+            Resistance::Ohm(r) => Some(r + g.internal_resistance),
+            Resistance::Open => None,
+        };
+        if r_total.is_some() {
+            assert!(g.inductance > 0.0, "the current is a state: needs L > 0");
+        }
+        let ctl = &model.controller;
+        Independent {
+            beam: Beam::new(model),
+            dyad: Dyad {
+                l1: mech.l1,
+                m: mech.mass,
+                j: mech.inertia,
+                c: mech.com,
+                rotor,
+                offset: mech.pivot_offset,
+                height: mech.pivot_height,
+            },
+            l1: mech.l1,
+            elbow_right: mech.elbow == Elbow::Right,
+            k_phi: g.k_phi,
+            r_total,
+            inductance: g.inductance,
+            gen,
+            control: ctl.kind == ControllerKind::RangeThreshold,
+            threshold: ctl.threshold,
+            margin: ctl.margin,
+            l2_min: ctl.l2_min,
+            arm0: Arm {
+                length: mech.l2,
+                ramp: None,
+                step: ctl.step,
+                duration: ctl.step / ctl.rate,
+            },
+            limit_tolerance: model.simulation.limit_tolerance,
+            duration: model.simulation.duration,
+            output_step: model.simulation.output_step,
+        }
+    }
+
+    // State layout: [q (n), phi (2), q' (n), phi' (2), I, D_s, D_j, W_a].
+    fn n(&self) -> usize {
+        self.beam.len()
+    }
+    fn phi(&self, y: &DVector<f64>) -> Vector2<f64> {
+        let n = self.n();
+        Vector2::new(y[n], y[n + 1])
+    }
+    fn rates(&self, y: &DVector<f64>) -> Vector2<f64> {
+        let n = self.n();
+        Vector2::new(y[2 * n + 2], y[2 * n + 3])
+    }
+    fn w_a(&self, y: &DVector<f64>) -> f64 {
+        y[self.beam.attach]
+    }
+    fn dw_a(&self, y: &DVector<f64>) -> f64 {
+        y[self.n() + 2 + self.beam.attach]
+    }
+    fn current_index(&self) -> usize {
+        2 * self.n() + 4
+    }
+
+    /// Time derivative of the state.
+    fn rhs(&self, t: f64, y: &DVector<f64>, arm: &Arm) -> DVector<f64> {
+        let n = self.n();
+        let nx = n + 2;
+        let l2 = arm.at(t);
+        let q = y.rows(0, n);
+        let v = y.rows(nx, n);
+        let phi = self.phi(y);
+        let w = self.rates(y);
+        let current = y[self.current_index()];
+
+        let mut a = DMatrix::<f64>::zeros(nx + 2, nx + 2);
+        a.view_mut((0, 0), (n, n)).copy_from(&self.beam.m);
+        a.view_mut((n, n), (2, 2))
+            .copy_from(&self.dyad.mass(phi[1]));
+        // G = d g / d x with g = (P - O)(phi) - target(w_a)
+        let jac = self.dyad.jacobian(phi, l2[0]);
+        for r in 0..2 {
+            for c in 0..2 {
+                a[(nx + r, n + c)] = jac[(r, c)];
+                a[(n + c, nx + r)] = jac[(r, c)];
+            }
+        }
+        a[(nx + 1, self.beam.attach)] = -1.0;
+        a[(self.beam.attach, nx + 1)] = -1.0;
+
+        let mut rhs = DVector::<f64>::zeros(nx + 2);
+        let beam_force = -(&self.beam.k * q) - (&self.beam.c * v);
+        rhs.rows_mut(0, n).copy_from(&beam_force);
+        let mut dyad_force = -self.dyad.velocity_terms(phi[1], w);
+        dyad_force[self.gen] += self.k_phi * current;
+        rhs[n] = dyad_force[0];
+        rhs[n + 1] = dyad_force[1];
+        // g'' = G x'' + bias = 0 (the beam part of g is linear in q)
+        let bias = self.dyad.end_bias(phi, w, l2);
+        rhs[nx] = -bias[0];
+        rhs[nx + 1] = -bias[1];
+
+        let sol = a.lu().solve(&rhs).expect("augmented system solvable");
+        let lambda = Vector2::new(sol[nx], sol[nx + 1]);
+
+        let mut dy = DVector::<f64>::zeros(y.len());
+        dy.rows_mut(0, nx).copy_from(&y.rows(nx, nx));
+        dy.rows_mut(nx, nx).copy_from(&sol.rows(0, nx));
+        let i = self.current_index();
+        if let Some(r) = self.r_total {
+            dy[i] = -(r * current + self.k_phi * w[self.gen]) / self.inductance;
+            dy[i + 2] = r * current * current;
+        }
+        dy[i + 1] = v.dot(&(&self.beam.c * v));
+        // power of the constraint forces -G^T lam, = lam . dg/dt (rheonomic part)
+        dy[i + 3] = l2[1] * lambda.dot(&self.dyad.arm_direction(phi));
+        dy
+    }
+
+    /// Move `phi` and `phi'` onto the constraint manifold for the beam state.
+    fn project(&self, t: f64, y: &mut DVector<f64>, arm: &Arm) {
+        let n = self.n();
+        let l2 = arm.at(t);
+        let target = self.dyad.target(self.w_a(y));
+        let mut phi = self.phi(y);
+        for _ in 0..20 {
+            let g = self.dyad.end(phi, l2[0]) - target;
+            if g.norm() < 1e-15 {
+                break;
+            }
+            let d = self.dyad.jacobian(phi, l2[0]).lu().solve(&g).unwrap();
+            phi -= d;
+        }
+        y[n] = phi[0];
+        y[n + 1] = phi[1];
+        // J phi' + l2' dir = (0, w_a')
+        let rhs = Vector2::new(0.0, self.dw_a(y)) - self.dyad.arm_direction(phi) * l2[1];
+        let w = self.dyad.jacobian(phi, l2[0]).lu().solve(&rhs).unwrap();
+        y[2 * n + 2] = w[0];
+        y[2 * n + 3] = w[1];
+    }
+
+    /// One projected RK4 step.
+    fn step(&self, t: f64, y: &DVector<f64>, h: f64, arm: &Arm) -> DVector<f64> {
+        let k1 = self.rhs(t, y, arm);
+        let k2 = self.rhs(t + 0.5 * h, &(y + &k1 * (0.5 * h)), arm);
+        let k3 = self.rhs(t + 0.5 * h, &(y + &k2 * (0.5 * h)), arm);
+        let k4 = self.rhs(t + h, &(y + &k3 * h), arm);
+        let mut y1 = y + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0);
+        self.project(t + h, &mut y1, arm);
+        y1
+    }
+
+    /// The assembled initial state (MODEL.md section 6).
+    fn initial_state(&self) -> DVector<f64> {
+        let n = self.n();
+        let mut y = DVector::<f64>::zeros(2 * n + 8);
+        y.rows_mut(0, n).copy_from(&self.beam.q0);
+        let d = self.dyad.target(self.w_a(&y));
+        let (l1, l2) = (self.l1, self.arm0.length);
+        let r = d.norm();
+        let cos_a = (l1 * l1 + r * r - l2 * l2) / (2.0 * l1 * r);
+        assert!(cos_a.abs() < 1.0, "the dyad cannot reach the initial pose");
+        let alpha = cos_a.acos();
+        let base = d[1].atan2(d[0]);
+        // "right": E lies counter-clockwise of P - O
+        let phi1 = if self.elbow_right {
+            base + alpha
+        } else {
+            base - alpha
+        };
+        let e = Vector2::new(l1 * phi1.cos(), l1 * phi1.sin());
+        let pe = d - e;
+        let mut phi2 = pe[1].atan2(pe[0]) - phi1;
+        while phi2 > PI {
+            phi2 -= 2.0 * PI;
+        }
+        while phi2 <= -PI {
+            phi2 += 2.0 * PI;
+        }
+        y[n] = phi1;
+        y[n + 1] = phi2;
+        self.project(0.0, &mut y, &self.arm0);
+        let e = Vector2::new(l1 * y[n].cos(), l1 * y[n].sin());
+        let cross = d[0] * e[1] - d[1] * e[0];
+        assert_eq!(cross > 0.0, self.elbow_right, "assembly branch");
+        y
+    }
+
+    fn energy(&self, y: &DVector<f64>) -> f64 {
+        let n = self.n();
+        let q = y.rows(0, n);
+        let v = y.rows(n + 2, n);
+        let w = self.rates(y);
+        let phi = self.phi(y);
+        let i = y[self.current_index()];
+        0.5 * v.dot(&(&self.beam.m * v))
+            + 0.5 * q.dot(&(&self.beam.k * q))
+            + 0.5 * w.dot(&(self.dyad.mass(phi[1]) * w))
+            + 0.5 * self.inductance * i * i
+    }
+
+    fn beam_energy(&self, y: &DVector<f64>) -> f64 {
+        let n = self.n();
+        let q = y.rows(0, n);
+        let v = y.rows(n + 2, n);
+        0.5 * v.dot(&(&self.beam.m * v)) + 0.5 * q.dot(&(&self.beam.k * q))
+    }
+
+    fn reach(&self, y: &DVector<f64>) -> f64 {
+        self.dyad.target(self.w_a(y)).norm()
+    }
+
+    fn reach_margin(&self, y: &DVector<f64>, l2: f64) -> f64 {
+        let r = self.reach(y);
+        (self.l1 + l2 - r).min(r - (self.l1 - l2).abs())
+    }
+
+    /// Simulate with fixed RK4 steps of at most `h`.
+    fn run(&self, h: f64) -> Series {
+        let n = self.n();
+        let i_cur = self.current_index();
+        let mut arm = self.arm0;
+        let mut y = self.initial_state();
+        let mut t = 0.0;
+        let e0 = self.energy(&y);
+        let mut out = Series {
+            min_margin: f64::INFINITY,
+            decision_slack: f64::INFINITY,
+            ..Series::default()
+        };
+        // controller memory: extrema (t, phi1) and the largest reach between consecutive ones
+        let mut extrema = vec![(0.0, y[n])];
+        let mut peaks = vec![self.reach(&y)];
+        let mut last_sign = 0.0;
+        let phi1_rate = |y: &DVector<f64>| y[2 * n + 2];
+
+        let n_out = (self.duration / self.output_step * (1.0 + 1e-12)).floor() as usize + 1;
+        for k in 0..n_out {
+            let t_out = k as f64 * self.output_step;
+            while t < t_out - 1e-12 {
+                let stop = match arm.ramp_end() {
+                    Some(te) if te > t + 1e-12 && te < t_out => te,
+                    _ => t_out,
+                };
+                let steps = ((stop - t) / h - 1e-9).ceil().max(1.0);
+                let hh = (stop - t) / steps;
+                let mut y1 = self.step(t, &y, hh, &arm);
+                let mut t1 = if steps == 1.0 { stop } else { t + hh };
+                let s1 = phi1_rate(&y1).signum();
+                let mut extremum = false;
+                if self.control && last_sign != 0.0 && s1 == -last_sign {
+                    // regula falsi (Illinois) on the step length for phi1' = 0
+                    let (mut a, mut fa) = (0.0, phi1_rate(&y));
+                    let (mut b, mut fb) = (hh, phi1_rate(&y1));
+                    let mut side = 0;
+                    for _ in 0..60 {
+                        if b - a < 1e-13 {
+                            break;
+                        }
+                        let c = (a * fb - b * fa) / (fb - fa);
+                        let yc = self.step(t, &y, c, &arm);
+                        let fc = phi1_rate(&yc);
+                        if fc.signum() == fa.signum() {
+                            a = c;
+                            fa = fc;
+                            if side == -1 {
+                                fb *= 0.5;
+                            }
+                            side = -1;
+                        } else {
+                            b = c;
+                            fb = fc;
+                            if side == 1 {
+                                fa *= 0.5;
+                            }
+                            side = 1;
+                        }
+                        if fc == 0.0 {
+                            break;
+                        }
+                    }
+                    let tau = 0.5 * (a + b);
+                    y1 = self.step(t, &y, tau, &arm);
+                    t1 = t + tau;
+                    extremum = true;
+                }
+                y = y1;
+                t = t1;
+                if !extremum && s1 != 0.0 {
+                    last_sign = s1;
+                }
+                if let Some(te) = arm.ramp_end() {
+                    if t >= te - 1e-12 {
+                        arm = Arm {
+                            length: arm.at(te)[0],
+                            ramp: None,
+                            ..arm
+                        };
+                    }
+                }
+                let r = self.reach(&y);
+                let last = peaks.len() - 1;
+                peaks[last] = peaks[last].max(r);
+                let l2 = arm.at(t)[0];
+                out.min_margin = out.min_margin.min(self.reach_margin(&y, l2));
+                assert!(
+                    out.min_margin >= self.limit_tolerance,
+                    "hit the hard limit at t = {t}"
+                );
+                if extremum {
+                    last_sign = -last_sign;
+                    extrema.push((t, y[n]));
+                    let j = extrema.len() - 1;
+                    if arm.ramp.is_none() {
+                        let rho = (extrema[j].1 - extrema[j - 1].1).abs();
+                        let r_peak = if j >= 2 {
+                            peaks[j - 2].max(peaks[j - 1])
+                        } else {
+                            peaks[0]
+                        };
+                        let slack = self.l1 + l2 - arm.step - r_peak - self.margin;
+                        if rho < self.threshold && l2 - arm.step >= self.l2_min {
+                            out.decision_slack = out.decision_slack.min(slack.abs());
+                            if slack >= 0.0 {
+                                arm.ramp = Some((t, l2));
+                                out.ramp_starts.push(t);
+                            }
+                        }
+                    }
+                    peaks.push(r);
+                }
+            }
+            t = t_out;
+            // record
+            let l2 = arm.at(t);
+            let phi = self.phi(&y);
+            let g = self.dyad.end(phi, l2[0]) - self.dyad.target(self.w_a(&y));
+            out.residual = out.residual.max(g.norm());
+            let balance = e0 - self.energy(&y) - y[i_cur + 1] - y[i_cur + 2] + y[i_cur + 3];
+            out.audit = out.audit.max(balance.abs() / e0);
+            out.t.push(t);
+            out.w_attach.push(self.w_a(&y));
+            out.phi1.push(phi[0]);
+            out.phi2.push(phi[1]);
+            out.current.push(y[i_cur]);
+            out.l2.push(l2[0]);
+            out.beam_energy.push(self.beam_energy(&y));
+        }
+        out
+    }
+}
+
+/// Largest |a - b| divided by `scale`.
+fn deviation(a: &[f64], b: &[f64], scale: f64) -> f64 {
+    assert_eq!(a.len(), b.len());
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
+        / scale
+}
+
+fn max_abs(a: &[f64]) -> f64 {
+    a.iter().fold(0.0, |m, x| m.max(x.abs()))
+}
+
+fn range(a: &[f64]) -> f64 {
+    let hi = a.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let lo = a.iter().copied().fold(f64::INFINITY, f64::min);
+    hi - lo
+}
+
+/// RK4 step used for the comparisons: halving it changes `w_a` by about
+/// 1e-11 of max |w_a| and the current by less than 1e-8 of its peak.
+const H: f64 = 2.0e-5;
+
+/// Run both simulators on `model` and return the relative deviations
+/// `(w_a, phi1, phi2, current, beam_energy, l2)`.
+fn compare(name: &str, model: &Model) -> ([f64; 6], Series, vamp::Run) {
+    let run = vamp::sim::simulate(model).expect("crate simulation");
+    assert_eq!(run.summary.status, vamp::Status::Ok, "{name}: crate status");
+    let ours = Independent::new(model).run(H);
+    let s = &run.series;
+    assert_eq!(s.t.len(), ours.t.len(), "{name}: output grid length");
+    assert!(deviation(&s.t, &ours.t, 1.0) < 1e-12, "{name}: output grid");
+    assert!(ours.residual < 1e-11, "{name}: residual {}", ours.residual);
+    assert!(ours.audit < 1e-7, "{name}: own energy audit {}", ours.audit);
+    let d = [
+        deviation(&s.w_attach, &ours.w_attach, max_abs(&ours.w_attach)),
+        deviation(&s.phi1, &ours.phi1, range(&ours.phi1)),
+        deviation(&s.phi2, &ours.phi2, range(&ours.phi2)),
+        deviation(
+            &s.current,
+            &ours.current,
+            max_abs(&ours.current).max(1e-300),
+        ),
+        deviation(
+            &s.beam_energy,
+            &ours.beam_energy,
+            max_abs(&ours.beam_energy),
+        ),
+        deviation(&s.l2, &ours.l2, 1.0),
+    ];
+    eprintln!(
+        "{name}: w_a {:.2e}, phi1 {:.2e}, phi2 {:.2e}, I {:.2e}, E_b {:.2e}, l2 {:.2e} m; \
+         own audit {:.1e}, residual {:.1e} m, min margin {:.4e} m",
+        d[0], d[1], d[2], d[3], d[4], d[5], ours.audit, ours.residual, ours.min_margin
+    );
+    (d, ours, run)
+}
+
+fn assert_close(name: &str, d: [f64; 6]) {
+    let labels = ["w_a", "phi1", "phi2", "current", "beam_energy"];
+    for (label, v) in labels.iter().zip(d) {
+        assert!(v < 1e-4, "{name}: {label} deviates by {v:.3e} (relative)");
+    }
+}
+
+fn model(case: &str, sets: &[&str]) -> Model {
+    vamp::cases::case(case)
+        .unwrap()
+        .with_overrides(sets)
+        .unwrap()
+}
+
+#[test]
+fn bare_beam_frequencies_match_model_md() {
+    // MODEL.md section 9: 2.5774 and 10.3107 Hz for the default mesh
+    let beam = Beam::new(&model("inertial-resistor", &[]));
+    let hz: Vec<f64> = beam.omega.iter().map(|w| w / (2.0 * PI)).collect();
+    assert!((hz[0] - 2.5774).abs() < 1e-4, "{hz:?}");
+    assert!((hz[1] - 10.3107).abs() < 1e-4, "{hz:?}");
+}
+
+#[test]
+fn inertial_resistor_matches() {
+    let m = model("inertial-resistor", &["simulation.duration=1.5"]);
+    let (d, _, _) = compare("inertial-resistor", &m);
+    assert_close("inertial-resistor", d);
+}
+
+#[test]
+fn generator_at_elbow_with_rotor_inertia_matches() {
+    let m = model(
+        "inertial-resistor",
+        &[
+            "simulation.duration=1.5",
+            "generator.joint=2",
+            "generator.rotor_inertia=0.01",
+            "generator.inductance=0.02",
+        ],
+    );
+    let (d, _, _) = compare("generator-joint-2", &m);
+    assert_close("generator-joint-2", d);
+}
+
+#[test]
+fn left_elbow_with_pivot_offset_matches() {
+    // |P - O| = sqrt(0.05^2 + 0.42^2) = 0.4230 m at the start, against
+    // l1 + l2 = 0.43 m: the pose exists, 7 mm from the extended singularity.
+    let m = model(
+        "inertial-resistor",
+        &[
+            "simulation.duration=1.5",
+            "mechanism.elbow=left",
+            "mechanism.pivot_offset=0.05",
+            "mechanism.l2=0.23",
+        ],
+    );
+    let (d, _, _) = compare("left-elbow-offset", &m);
+    assert_close("left-elbow-offset", d);
+}
+
+#[test]
+fn inertia_free_resistor_matches() {
+    let m = model("inertia-free-resistor", &["simulation.duration=1.5"]);
+    let (d, _, _) = compare("inertia-free-resistor", &m);
+    assert_close("inertia-free-resistor", d);
+}
+
+#[test]
+fn range_threshold_control_matches() {
+    let m = model(
+        "inertial-control",
+        &["simulation.duration=1.0", "controller.threshold=10.0"],
+    );
+    let (d, ours, run) = compare("range-threshold", &m);
+    eprintln!(
+        "range-threshold: ramps {:?} (crate {:?}), decision slack {:.2e} m",
+        ours.ramp_starts, run.summary.ramp_starts, ours.decision_slack
+    );
+    assert!(!ours.ramp_starts.is_empty(), "a ramp must start");
+    assert!(ours.decision_slack > 1e-5, "a decision too close to call");
+    assert_eq!(ours.ramp_starts.len(), run.summary.ramp_starts.len());
+    for (a, b) in ours.ramp_starts.iter().zip(&run.summary.ramp_starts) {
+        assert!((a - b).abs() < 1e-4, "ramp start {a} vs {b}");
+    }
+    assert_close("range-threshold", d);
+    assert!(d[5] < 1e-7, "l2 deviates by {:.3e} m", d[5]);
+}
+
+#[test]
+fn own_solution_is_step_converged() {
+    // MODEL.md section 6 criterion, applied far more strictly to this side.
+    let m = model("inertia-free-resistor", &["simulation.duration=0.5"]);
+    let ind = Independent::new(&m);
+    let a = ind.run(H);
+    let b = ind.run(H / 2.0);
+    let dw = deviation(&a.w_attach, &b.w_attach, max_abs(&b.w_attach));
+    let di = deviation(&a.current, &b.current, max_abs(&b.current));
+    eprintln!("step halving: w_a {dw:.2e}, current {di:.2e}");
+    assert!(dw < 1e-9 && di < 1e-7, "w_a {dw:.3e}, current {di:.3e}");
+}
+
+#[test]
+fn tight_tolerance_converges_to_independent_solution() {
+    // With a 100x tighter solver tolerance the crate's solution must move
+    // towards this one: the remaining deviation at the default tolerance is
+    // the crate's own integration error, not a modelling difference.
+    let m = model(
+        "inertial-control",
+        &[
+            "simulation.duration=1.0",
+            "controller.threshold=10.0",
+            "solver.tolerance=1e-9",
+        ],
+    );
+    let (d, _, _) = compare("range-threshold, tolerance 1e-9", &m);
+    let labels = ["w_a", "phi1", "phi2", "current", "beam_energy"];
+    let limits = [1e-7, 1e-7, 1e-7, 1e-6, 1e-6];
+    for ((label, v), lim) in labels.iter().zip(d).zip(limits) {
+        assert!(
+            v < lim,
+            "{label} deviates by {v:.3e} (relative), limit {lim:.0e}"
+        );
+    }
+}
