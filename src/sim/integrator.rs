@@ -140,37 +140,31 @@ impl Rodas {
         sys.prepare(t, y, sigma, &mut self.dfdt)?;
         sys.rhs(t, y, &mut self.du)?;
         self.evaluations += 1;
-        for i in 0..n {
-            self.k[0][i] = self.du[i] + h * D[0] * self.dfdt[i];
+        for ((k, du), ft) in self.k[0].iter_mut().zip(&self.du).zip(&self.dfdt) {
+            *k = du + h * D[0] * ft;
         }
         sys.solve(&mut self.k[0]);
         // stages 2..6: u_s = y + sum_j a_sj k_j (stage 6: u_5 + k_5)
         for s in 1..6 {
             if s < 5 {
-                for i in 0..n {
-                    let mut acc = y[i];
-                    for j in 0..s {
-                        acc += A[s - 1][j] * self.k[j][i];
-                    }
-                    self.u[i] = acc;
+                self.u.copy_from_slice(y);
+                for j in 0..s {
+                    axpy(A[s - 1][j], &self.k[j], &mut self.u);
                 }
             } else {
-                for i in 0..n {
-                    self.u[i] += self.k[4][i];
-                }
+                axpy(1.0, &self.k[4], &mut self.u);
             }
             let ts = if s < 4 { t + C[s - 1] * h } else { t + h };
             sys.rhs(ts, &self.u, &mut self.du)?;
             self.evaluations += 1;
             let (done, rest) = self.k.split_at_mut(s);
             let ks = &mut rest[0];
-            let dt = if s < 4 { h * D[s] } else { 0.0 };
-            for i in 0..n {
-                let mut acc = self.du[i] + dt * self.dfdt[i];
-                for (j, kj) in done.iter().enumerate() {
-                    acc += CC[s - 1][j] / h * kj[i];
-                }
-                ks[i] = acc;
+            ks.copy_from_slice(&self.du);
+            if s < 4 {
+                axpy(h * D[s], &self.dfdt, ks);
+            }
+            for (j, kj) in done.iter().enumerate() {
+                axpy(CC[s - 1][j] / h, kj, ks);
             }
             sys.solve(ks);
         }
@@ -182,15 +176,12 @@ impl Rodas {
             let e = self.k[5][i] / scale[i];
             err += e * e;
         }
-        for i in 0..n {
-            let mut d2 = 0.0;
-            let mut d3 = 0.0;
-            for j in 0..5 {
-                d2 += H2[j] * self.k[j][i];
-                d3 += H3[j] * self.k[j][i];
-            }
-            self.dense[0][i] = d2;
-            self.dense[1][i] = d3;
+        let [d2, d3] = &mut self.dense;
+        d2.iter_mut().for_each(|v| *v = 0.0);
+        d3.iter_mut().for_each(|v| *v = 0.0);
+        for j in 0..5 {
+            axpy(H2[j], &self.k[j], d2);
+            axpy(H3[j], &self.k[j], d3);
         }
         let err = (err / n as f64).sqrt();
         if err.is_finite() && self.y1.iter().all(|v| v.is_finite()) {
@@ -198,6 +189,14 @@ impl Rodas {
         } else {
             Err(OutsideDomain)
         }
+    }
+}
+
+/// `y += a x`
+#[inline]
+fn axpy(a: f64, x: &[f64], y: &mut [f64]) {
+    for (yi, xi) in y.iter_mut().zip(x) {
+        *yi += a * xi;
     }
 }
 

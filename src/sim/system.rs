@@ -70,6 +70,8 @@ pub struct Interaction {
     pub w_ddot: f64,
     /// Effective mass of the dyad (and rotor) at the attachment, g^T M_d g, kg.
     pub added_mass: f64,
+    /// d force / d p and d(actuator power) / d p: the outputs are affine in p.
+    pub d_dp: [f64; 2],
     /// Joint rates, rad/s.
     pub phi_dot: [f64; 2],
     /// Pose of the dyad.
@@ -130,8 +132,14 @@ struct JacobianParts {
     ycols: [Vec<f64>; 2],
     /// (I - G C W0^-1 B)^-1, nb x nb.
     s_inv: [[f64; 2]; 2],
-    /// nu at the linearisation point (for the structural-loss gradient).
+    /// 2 D nu at the linearisation point (the structural-loss gradient).
     nu: Vec<f64>,
+    /// Per mode, the inverse of the 2x2 block [[s, -1], [w^2, s + d]].
+    blocks: Vec<[f64; 4]>,
+    /// C W0^-1 B: the functionals of each correction column.
+    cy: [[f64; 2]; 4],
+    /// (2 D nu) . (nu part of W0^-1 B, first column).
+    nu_y: f64,
     nb: usize,
     nz: usize,
 }
@@ -184,6 +192,9 @@ impl Coupled {
                 ycols: [vec![0.0; layout.len], vec![0.0; layout.len]],
                 s_inv: [[0.0; 2]; 2],
                 nu: vec![0.0; n],
+                blocks: vec![[0.0; 4]; n],
+                cy: [[0.0; 2]; 4],
+                nu_y: 0.0,
                 nb,
                 nz,
             },
@@ -221,7 +232,8 @@ impl Coupled {
         pr
     }
 
-    /// d(force, I', P_j, P_a)/d(w, w', p, I) by central differences.
+    /// d(force, I', P_j, P_a)/d(w, w', p, I): central differences in w, w'
+    /// and I; exact in p, in which every output is affine.
     pub fn interaction_gradient(
         &self,
         pr: &Probe,
@@ -234,7 +246,10 @@ impl Coupled {
             pr.i.abs().max(1e-6),
         ];
         let mut dz = [[0.0; 4]; 4];
-        for k in 0..self.jac.nz {
+        let base = self.interact(pr, arm).map_err(|_| OutsideDomain)?;
+        dz[0][2] = base.d_dp[0];
+        dz[3][2] = base.d_dp[1];
+        for k in (0..self.jac.nz).filter(|&k| k != 2) {
             let h = 6.0e-6 * typical[k];
             let mut a = *pr;
             let mut b = *pr;
@@ -333,10 +348,14 @@ impl Coupled {
         let w_ddot = (pr.p + self.s * f) / (1.0 + added_mass * self.s);
         let force = f - added_mass * w_ddot;
         let x = [x0[0] + mg[0] * w_ddot, x0[1] + mg[1] * w_ddot];
-        let actuator_power = if arm.l2_dot != 0.0 {
-            dyad.length_force(&pose, &rates, x) * arm.l2_dot
+        let dwdd_dp = 1.0 / (1.0 + added_mass * self.s);
+        let (actuator_power, dpa_dp) = if arm.l2_dot != 0.0 {
+            (
+                dyad.length_force(&pose, &rates, x) * arm.l2_dot,
+                dyad.length_force(&pose, &rates, mg) * arm.l2_dot * dwdd_dp,
+            )
         } else {
-            0.0
+            (0.0, 0.0)
         };
         let pd = rates.phi_dot;
         let mpd = mv(pd);
@@ -348,6 +367,7 @@ impl Coupled {
             current,
             w_ddot,
             added_mass,
+            d_dp: [-added_mass * dwdd_dp, dpa_dp],
             phi_dot: pd,
             pose,
             kinetic: 0.5 * (pd[0] * mpd[0] + pd[1] * mpd[1]),
@@ -439,13 +459,22 @@ impl StiffSystem for Coupled {
         let jac = &mut self.jac;
         jac.sigma = sigma;
         jac.dz = dz;
-        jac.nu.copy_from_slice(&y[n..2 * n]);
+        // 2 D nu: the gradient of the structural loss rate sum d nu^2
+        for k in 0..n {
+            jac.nu[k] = 2.0 * self.damp[k] * y[n + k];
+        }
         for col in jac.ycols.iter_mut() {
             col.iter_mut().for_each(|v| *v = 0.0);
         }
         let mut cy = [[0.0; 2]; 4];
         for k in 0..n {
             let det = sigma * (sigma + self.damp[k]) + self.omega2[k];
+            jac.blocks[k] = [
+                (sigma + self.damp[k]) / det,
+                1.0 / det,
+                -self.omega2[k] / det,
+                sigma / det,
+            ];
             let xe = self.u[k] / det;
             let xn = sigma * self.u[k] / det;
             jac.ycols[0][k] = xe;
@@ -459,6 +488,8 @@ impl StiffSystem for Coupled {
             jac.ycols[1][ic] = 1.0 / sigma;
             cy[3][1] = 1.0 / sigma;
         }
+        jac.cy = cy;
+        jac.nu_y = (0..n).map(|k| jac.nu[k] * jac.ycols[0][n + k]).sum();
         // S = I - G (C Y), G = dz rows of the coupling inputs
         let mut smat = [[0.0; 2]; 2];
         for r in 0..nb {
@@ -490,19 +521,21 @@ impl StiffSystem for Coupled {
         let n = self.layout.n;
         let jac = &self.jac;
         let sigma = jac.sigma;
-        // x0 = W0^-1 x, blockwise per mode, and C x0
+        // x0 = W0^-1 x blockwise per mode, with C x0 and the structural-loss gradient
         let mut cx = [0.0; 4];
+        let mut ds = 0.0;
         for k in 0..n {
-            let det = sigma * (sigma + self.damp[k]) + self.omega2[k];
+            let [a, b, c, d] = jac.blocks[k];
             let (be, bn) = (x[k], x[n + k]);
-            let xe = ((sigma + self.damp[k]) * be + bn) / det;
-            let xn = (-self.omega2[k] * be + sigma * bn) / det;
+            let xe = a * be + b * bn;
+            let xn = c * be + d * bn;
             x[k] = xe;
             x[n + k] = xn;
             let u = self.u[k];
             cx[0] += u * xe;
             cx[1] += u * xn;
-            cx[2] += u * (-self.damp[k] * xn - self.omega2[k] * xe);
+            cx[2] -= u * (self.damp[k] * xn + self.omega2[k] * xe);
+            ds += jac.nu[k] * xn;
         }
         if let Some(ic) = self.layout.current {
             x[ic] /= sigma;
@@ -519,29 +552,19 @@ impl StiffSystem for Coupled {
             jac.s_inv[0][0] * v[0] + jac.s_inv[0][1] * v[1],
             jac.s_inv[1][0] * v[0] + jac.s_inv[1][1] * v[1],
         ];
-        let ny = 2 * n + usize::from(self.layout.current.is_some());
-        for b in 0..jac.nb {
-            let col = &jac.ycols[b];
-            let c = corr[b];
-            for i in 0..ny {
-                x[i] += col[i] * c;
-            }
-        }
-        // the quadratures: sigma x_Q - grad P . x_y = b_Q
-        let mut cz = [0.0; 4];
-        for k in 0..n {
-            let u = self.u[k];
-            cz[0] += u * x[k];
-            cz[1] += u * x[n + k];
-            cz[2] += u * (-self.damp[k] * x[n + k] - self.omega2[k] * x[k]);
+        let y0 = &jac.ycols[0];
+        for i in 0..2 * n {
+            x[i] += y0[i] * corr[0];
         }
         if let Some(ic) = self.layout.current {
-            cz[3] = x[ic];
+            x[ic] += corr[1] / sigma;
         }
-        let mut ds = 0.0;
-        for k in 0..n {
-            ds += 2.0 * self.damp[k] * jac.nu[k] * x[n + k];
+        // the quadratures: sigma x_Q - grad P . x_y = b_Q, with C x = C x0 + (C Y) corr
+        let mut cz = cx;
+        for (z, row) in cz.iter_mut().zip(&jac.cy) {
+            *z += row[0] * corr[0] + row[1] * corr[1];
         }
+        ds += jac.nu_y * corr[0];
         let a = self.layout.audit;
         x[a] = (x[a] + ds) / sigma;
         for q in 0..2 {
