@@ -2,9 +2,11 @@
 //!
 //! A flexible beam is damped by a DC generator driven through a two-arm
 //! mechanism (a dyad) that sits near its kinematic singularity, so a small
-//! beam motion turns the generator fast. This crate is the physics, free of
-//! I/O: configuration ([`config`]), the model's parts ([`model`]), the
-//! arm-length controller ([`control`]) and the simulator ([`sim`]).
+//! beam motion turns the generator fast. The physics is free of I/O:
+//! configuration ([`config`]), the model's parts ([`model`]), the
+//! arm-length controller ([`control`]) and the simulator ([`sim`]). The
+//! workflow sits around it: the paper's claims
+//! ([`paper`]), figures ([`report`]) and the command line ([`cli`]).
 //!
 //! ```
 //! let model = vamp::cases::case("inertial-resistor").unwrap()
@@ -19,6 +21,8 @@ pub mod cli;
 pub mod config;
 pub mod control;
 pub mod model;
+pub mod paper;
+pub mod report;
 pub mod sim;
 
 pub use config::Model;

@@ -2,6 +2,7 @@
 //! from files and results written to disk.
 
 pub mod output;
+pub mod paper;
 
 use crate::cases::{case, CASES};
 use crate::config::{ConfigError, Model};
@@ -37,6 +38,13 @@ pub enum Command {
     },
     /// List the built-in cases.
     Cases,
+    /// Run the paper's six cases; write their results, figures and a README
+    /// that checks the paper's claims.
+    Paper {
+        /// Output folder, e.g. results/paper.
+        #[arg(long)]
+        out: PathBuf,
+    },
 }
 
 /// Where a model comes from: a built-in case, a model file, overrides.
@@ -124,6 +132,7 @@ pub fn run(cli: Cli) -> Result<()> {
             }
             Ok(())
         }
+        Command::Paper { out } => paper::paper(&out),
         Command::Cases => {
             for c in CASES {
                 println!("{:<24} {}", c.name, c.about);

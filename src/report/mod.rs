@@ -1,0 +1,7 @@
+//! Figures for people: reusable line plots written as PNG and SVG
+//! ([`plot`]), the beam's deflected shape ([`shape`]) and the figures of the
+//! paper reproduction ([`paper_figures`]).
+
+pub mod paper_figures;
+pub mod plot;
+pub mod shape;
