@@ -5,7 +5,7 @@
 //! beam motion turns the generator fast. The physics is free of I/O:
 //! configuration ([`config`]), the model's parts ([`model`]), the
 //! arm-length controller ([`control`]) and the simulator ([`sim`]). The
-//! workflow sits around it: the paper's claims
+//! workflow sits around it: studies ([`study`]), the paper's claims
 //! ([`paper`]), figures ([`report`]) and the command line ([`cli`]).
 //!
 //! ```
@@ -24,6 +24,7 @@ pub mod model;
 pub mod paper;
 pub mod report;
 pub mod sim;
+pub mod study;
 
 pub use config::Model;
 pub use sim::{simulate, Run, SimError, Status};

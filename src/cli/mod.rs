@@ -1,6 +1,7 @@
 //! The command line: argument parsing and the edge where models are read
 //! from files and results written to disk.
 
+pub mod optimise;
 pub mod output;
 pub mod paper;
 
@@ -38,6 +39,29 @@ pub enum Command {
     },
     /// List the built-in cases.
     Cases,
+    /// Optimise a design: an outer optimiser over a study's variables.
+    Optimise {
+        /// The study file, e.g. studies/optimise-inertial.toml.
+        study: PathBuf,
+        /// Output folder for evaluations.csv, best.json, best.toml and figures.
+        #[arg(long)]
+        out: PathBuf,
+        /// Number of design evaluations (overrides study.budget).
+        #[arg(long)]
+        budget: Option<usize>,
+        /// Random seed (overrides study.seed).
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Continue a study from its journal in --out.
+        #[arg(long)]
+        resume: bool,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
     /// Run the paper's six cases; write their results, figures and a README
     /// that checks the paper's claims.
     Paper {
@@ -133,6 +157,25 @@ pub fn run(cli: Cli) -> Result<()> {
             Ok(())
         }
         Command::Paper { out } => paper::paper(&out),
+        Command::Optimise {
+            study,
+            out,
+            budget,
+            seed,
+            threads,
+            resume,
+            quiet,
+        } => optimise::optimise(
+            &study,
+            &out,
+            &optimise::OptimiseArgs {
+                budget,
+                seed,
+                threads,
+                resume,
+                quiet,
+            },
+        ),
         Command::Cases => {
             for c in CASES {
                 println!("{:<24} {}", c.name, c.about);

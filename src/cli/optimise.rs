@@ -1,0 +1,337 @@
+//! `vamp optimise`: run a study's optimiser with a progress bar, then write
+//! the evaluations, the best design and its figures.
+
+use crate::report::plot::{write_figure, Figure, Line, Panel};
+use crate::sim::simulate;
+use crate::study::evaluate::{Evaluator, Record};
+use crate::study::spec::{Sense, SCORES};
+use crate::study::{optimise, Journal, StudySpec};
+use anyhow::{bail, Context, Result};
+use indicatif::{ProgressBar, ProgressStyle};
+use serde_json::json;
+use std::io::Write;
+use std::path::Path;
+use std::sync::Mutex;
+use std::time::Instant;
+
+/// Options of `vamp optimise` besides the study file.
+#[derive(Debug, Clone, Default)]
+pub struct OptimiseArgs {
+    pub budget: Option<usize>,
+    pub seed: Option<u64>,
+    pub threads: Option<usize>,
+    pub resume: bool,
+    pub quiet: bool,
+}
+
+/// A progress bar for `n` evaluations, hidden when `quiet`.
+pub fn progress(n: usize, quiet: bool) -> ProgressBar {
+    if quiet {
+        return ProgressBar::hidden();
+    }
+    let pb = ProgressBar::new(n as u64);
+    pb.set_style(
+        ProgressStyle::with_template(
+            "{bar:32} {pos}/{len} evaluations  {per_sec}  eta {eta}  {msg}",
+        )
+        .expect("valid template"),
+    );
+    pb
+}
+
+/// Open a study's journal in `out`, refusing to overwrite one without `--resume`.
+pub fn open_journal(out: &Path, resume: bool) -> Result<Journal> {
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    let path = out.join("journal.jsonl");
+    if path.exists() && !resume {
+        bail!(
+            "{} already holds a study journal: pass --resume to continue it, or choose another --out",
+            out.display()
+        );
+    }
+    Journal::open(&path, resume)
+}
+
+/// A rayon pool with the requested number of threads.
+pub fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
+    let mut b = rayon::ThreadPoolBuilder::new();
+    if let Some(t) = threads {
+        if t == 0 {
+            bail!("--threads = 0: give at least 1");
+        }
+        b = b.num_threads(t);
+    }
+    Ok(b.build()?)
+}
+
+/// Run `vamp optimise`.
+pub fn optimise(study: &Path, out: &Path, args: &OptimiseArgs) -> Result<()> {
+    let (mut spec, base) = crate::study::load(study)?;
+    if let Some(b) = args.budget {
+        if b == 0 {
+            bail!("--budget = 0: give at least 1 evaluation");
+        }
+        spec.study.budget = b;
+    }
+    if let Some(s) = args.seed {
+        spec.study.seed = s;
+    }
+    let journal = open_journal(out, args.resume)?;
+    let pool = pool(args.threads)?;
+    let start = Instant::now();
+    let pb = progress(spec.study.budget, args.quiet);
+    let sense = spec.objective.sense;
+    let best_so_far: Mutex<Option<f64>> = Mutex::new(None);
+    let ev = Evaluator::new(&spec, base.clone(), Some(&journal)).with_observer(|r: &Record| {
+        pb.inc(1);
+        if let Some(v) = r.eval.objective {
+            let mut b = best_so_far.lock().expect("best lock");
+            let better = match (*b, sense) {
+                (None, _) => true,
+                (Some(x), Sense::Maximise) => v > x,
+                (Some(x), Sense::Minimise) => v < x,
+            };
+            if better {
+                *b = Some(v);
+                pb.set_message(format!("best {} = {v:.5}", spec.objective.score));
+            }
+        }
+    });
+    let stops = pool.install(|| optimise::run(&ev));
+    pb.finish_and_clear();
+    let records = ev.records();
+    let wall = start.elapsed().as_secs_f64();
+    write_evaluations(&out.join("evaluations.csv"), &spec, &records)?;
+    let best = optimise::best(&records);
+    let failures = records.iter().filter(|r| !r.eval.feasible).count();
+    let reused = records.iter().filter(|r| r.reused).count();
+    let simulations: usize = records
+        .iter()
+        .filter(|r| !r.reused)
+        .map(|r| r.eval.simulations)
+        .sum();
+    let base_run = simulate(&base)?;
+    let base_score = crate::study::evaluate::score_of(&base_run.summary, &spec.objective.score);
+    let mut report = json!({
+        "study": spec,
+        "evaluations": records.len(),
+        "infeasible": failures,
+        "stopped": stops,
+        "base": {
+            "objective_nominal": base_score,
+            "status": base_run.summary.status,
+        },
+    });
+    if let Some(b) = best {
+        let model = ev.model_at(&b.eval.values).map_err(anyhow::Error::msg)?;
+        let vars: serde_json::Map<String, serde_json::Value> = spec
+            .variables
+            .iter()
+            .zip(&b.eval.values)
+            .map(|(v, x)| (v.key.clone(), json!(x)))
+            .collect();
+        report["best"] = json!({
+            "variables": vars,
+            "objective": b.eval.objective,
+            "objective_nominal": b.eval.nominal,
+            "objective_robust": b.eval.robust,
+            "scores": b.eval.scores,
+            "status": b.eval.status,
+            "evaluation": { "stream": b.stream, "seq": b.seq },
+        });
+        report["model"] = serde_json::to_value(&model)?;
+        std::fs::write(
+            out.join("best.toml"),
+            format!(
+                "# best design of study `{}` (vamp optimise); rerun with\n# vamp simulate --config {}\n{}",
+                spec.study.name,
+                out.join("best.toml").display(),
+                model.to_toml_string()
+            ),
+        )?;
+        let best_run = simulate(&model)?;
+        write_figure(out, "best_vs_base", &comparison(&base_run, &best_run))?;
+    }
+    write_figure(out, "convergence", &convergence(&spec, &records))?;
+    std::fs::write(
+        out.join("best.json"),
+        serde_json::to_string_pretty(&report)? + "\n",
+    )?;
+    let stats = json!({
+        "wall_time_s": wall,
+        "threads": pool.current_num_threads(),
+        "evaluations": records.len(),
+        "reused": reused,
+        "simulations_run": simulations,
+        "evaluations_per_s": (records.len() - reused) as f64 / wall,
+    });
+    std::fs::write(
+        out.join("run.json"),
+        serde_json::to_string_pretty(&stats)? + "\n",
+    )?;
+    let unit = SCORES
+        .iter()
+        .find(|(n, _)| *n == spec.objective.score)
+        .map_or("", |(_, u)| u);
+    println!(
+        "{}: {} evaluations ({} answered from the journal or an identical request, {} infeasible, {} simulations) in {:.1} s on {} threads",
+        spec.study.name,
+        records.len(),
+        reused,
+        failures,
+        simulations,
+        wall,
+        pool.current_num_threads()
+    );
+    match best {
+        Some(b) => {
+            let vars: Vec<String> = spec
+                .variables
+                .iter()
+                .zip(&b.eval.values)
+                .map(|(v, x)| format!("{} = {x:.6}", v.key))
+                .collect();
+            println!(
+                "best {} = {:.5} {unit} (nominal {}, base design {}): {}",
+                spec.objective.score,
+                b.eval.objective.unwrap_or(f64::NAN),
+                b.eval.nominal.map_or("n/a".into(), |v| format!("{v:.5}")),
+                base_score.map_or("n/a".into(), |v| format!("{v:.5}")),
+                vars.join(", ")
+            );
+        }
+        None => println!(
+            "no feasible design found; see {}",
+            out.join("evaluations.csv").display()
+        ),
+    }
+    println!("results in {}", out.display());
+    Ok(())
+}
+
+/// One row per evaluation, in request order.
+pub fn write_evaluations(path: &Path, spec: &StudySpec, records: &[Record]) -> Result<()> {
+    let mut w = std::io::BufWriter::new(std::fs::File::create(path)?);
+    let mut header = vec!["stream".to_string(), "seq".to_string()];
+    header.extend(spec.variables.iter().map(|v| v.key.clone()));
+    header.extend(
+        [
+            "status",
+            "feasible",
+            "objective",
+            "objective_nominal",
+            "objective_robust",
+            "cost",
+        ]
+        .map(String::from),
+    );
+    header.extend(SCORES.iter().map(|(n, u)| format!("{n} ({u})")));
+    header.extend(["limit_time (s)", "simulations", "wall_time (s)", "reason"].map(String::from));
+    let mut csv = csv::Writer::from_writer(&mut w);
+    csv.write_record(&header)?;
+    let f = |v: Option<f64>| v.map(|x| format!("{x:e}")).unwrap_or_default();
+    for r in records {
+        let e = &r.eval;
+        let mut row = vec![r.stream.to_string(), r.seq.to_string()];
+        row.extend(e.values.iter().map(|v| format!("{v:e}")));
+        row.push(e.status.clone());
+        row.push(e.feasible.to_string());
+        row.push(f(e.objective));
+        row.push(f(e.nominal));
+        row.push(f(e.robust));
+        row.push(format!("{:e}", e.cost));
+        row.extend(
+            SCORES
+                .iter()
+                .map(|(n, _)| f(e.scores.get(*n).copied().flatten())),
+        );
+        row.push(f(e.limit_time));
+        row.push(e.simulations.to_string());
+        row.push(format!("{:.4}", e.wall_time_s));
+        row.push(e.reason.clone().unwrap_or_default());
+        csv.write_record(&row)?;
+    }
+    csv.flush()?;
+    drop(csv);
+    w.flush()?;
+    Ok(())
+}
+
+/// Best feasible objective against evaluations.
+fn convergence(spec: &StudySpec, records: &[Record]) -> Figure {
+    let (mut x, mut y, mut px, mut py) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let mut best: Option<f64> = None;
+    for (i, r) in records.iter().enumerate() {
+        if let Some(v) = r.eval.objective {
+            px.push((i + 1) as f64);
+            py.push(v);
+            best = Some(match (best, spec.objective.sense) {
+                (None, _) => v,
+                (Some(b), Sense::Maximise) => b.max(v),
+                (Some(b), Sense::Minimise) => b.min(v),
+            });
+        }
+        if let Some(b) = best {
+            x.push((i + 1) as f64);
+            y.push(b);
+        }
+    }
+    let unit = SCORES
+        .iter()
+        .find(|(n, _)| *n == spec.objective.score)
+        .map_or("", |(_, u)| u);
+    let label = format!("{} ({unit})", spec.objective.score);
+    use crate::report::plot::{colours as palette, Stroke};
+    Figure::column(
+        &format!("{}: convergence", spec.study.name),
+        vec![Panel::new(
+            "best feasible objective so far",
+            "evaluation",
+            &label,
+            vec![
+                Line::new(Some("feasible evaluations"), px, py, palette::GREY)
+                    .styled(Stroke::Markers, 2),
+                Line::new(Some("best so far"), x, y, palette::BLUE),
+            ],
+        )],
+    )
+}
+
+/// The best design's response beside the base design's.
+fn comparison(base: &crate::Run, best: &crate::Run) -> Figure {
+    use crate::report::plot::colours as palette;
+    let two = |f: fn(&crate::sim::TimeSeries) -> &Vec<f64>| {
+        vec![
+            Line::new(
+                Some("base design"),
+                base.series.t.clone(),
+                f(&base.series).clone(),
+                palette::GREY,
+            ),
+            Line::new(
+                Some("best design"),
+                best.series.t.clone(),
+                f(&best.series).clone(),
+                palette::BLUE,
+            ),
+        ]
+    };
+    Figure::column(
+        "best design against the base design",
+        vec![
+            Panel::new(
+                "attachment-node displacement",
+                "time t (s)",
+                "w_attach (m)",
+                two(|s| &s.w_attach),
+            ),
+            Panel::new(
+                "joint-1 angle",
+                "time t (s)",
+                "phi1 (rad)",
+                two(|s| &s.phi1),
+            ),
+            Panel::new("arm-2 length", "time t (s)", "l2 (m)", two(|s| &s.l2)),
+        ],
+    )
+}

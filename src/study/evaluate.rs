@@ -1,0 +1,464 @@
+//! Evaluating one design: the nominal run, the robust ensemble of perturbed
+//! runs (in parallel), the constraints, and the cost the optimiser sees.
+//!
+//! Feasibility and the penalty rule, explicitly:
+//! - a design is feasible when its nominal run ends with status `ok`, every
+//!   constraint holds, the objective score exists, and (robust objective)
+//!   every ensemble member also ends `ok` with an objective score;
+//! - the optimiser minimises `cost`: `-objective` for a maximised score,
+//!   `+objective` for a minimised one;
+//! - an infeasible design costs `evaluation.penalty + violation`, with the
+//!   violation 3 for a design the model rejects, 2 for a diverged run,
+//!   `1 + (1 - t_limit / T)` for a run that hit the hard limit at `t_limit`
+//!   (earlier is worse), 1 for a missing score, plus, per violated
+//!   constraint, its shortfall relative to the bound. With the default
+//!   penalty 0 an infeasible design ranks below every design whose
+//!   maximised score is positive, and the violation still points the search
+//!   towards feasibility.
+//!
+//! The record keeps the status and the reason; the cost is only what the
+//! optimiser is told.
+
+use super::journal::{hash, Journal};
+use super::spec::{Robust, Sense, StudySpec};
+use crate::config::Model;
+use crate::sim::{simulate_with, RunOptions, Status, Summary};
+use rand::{Rng, SeedableRng};
+use rand_xoshiro::Xoshiro256PlusPlus;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::collections::{BTreeMap, HashMap};
+use std::sync::{Arc, Mutex, OnceLock};
+use std::time::Instant;
+
+/// One finished evaluation of a design, as the journal stores it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Evaluation {
+    /// Hash of everything that determines this record.
+    pub key: String,
+    /// Variable values, in study order (physical units).
+    pub values: Vec<f64>,
+    /// "ok", "limit", "diverged" or "invalid" (of the nominal run).
+    pub status: String,
+    /// Why the design is infeasible, in words.
+    pub reason: Option<String>,
+    pub feasible: bool,
+    /// The value optimised (robust or nominal), when feasible.
+    pub objective: Option<f64>,
+    /// The objective score of the nominal run.
+    pub nominal: Option<f64>,
+    /// The robust objective over the ensemble.
+    pub robust: Option<f64>,
+    /// Every score of the nominal run.
+    pub scores: BTreeMap<String, Option<f64>>,
+    /// Time of the hard limit of the nominal run, s.
+    pub limit_time: Option<f64>,
+    /// What the optimiser minimises.
+    pub cost: f64,
+    /// Simulations run for this record.
+    pub simulations: usize,
+    /// Wall time of this record's simulations, s.
+    pub wall_time_s: f64,
+}
+
+/// One perturbed member of the robust ensemble (common random numbers:
+/// the same perturbations for every design).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Member {
+    /// Factor on `initial.w_attach`.
+    pub amplitude: f64,
+    /// Relative perturbation of each variable.
+    pub jitter: Vec<f64>,
+}
+
+/// An evaluation as the study saw it: with its place in the optimiser's
+/// request order and whether the journal answered it.
+#[derive(Debug, Clone)]
+pub struct Record {
+    /// Which optimiser stream asked (a Nelder-Mead start; 0 otherwise).
+    pub stream: usize,
+    /// Request number within the stream.
+    pub seq: usize,
+    pub eval: Evaluation,
+    /// Answered without simulating: from the journal, or an identical
+    /// design requested earlier in this run.
+    pub reused: bool,
+}
+
+/// Value of a named score of a run summary.
+pub fn score_of(s: &Summary, name: &str) -> Option<f64> {
+    match name {
+        "decay_rate_energy" => s.decay_rate_energy,
+        "decay_rate_envelope" => s.decay_rate_envelope,
+        "settling_time" => Some(s.settling_time),
+        "min_reach_margin" => Some(s.min_reach_margin),
+        "final_l2" => Some(s.final_l2),
+        "peak_current_a" => Some(s.peak_current_a),
+        "l2_travel_m" => Some(s.l2_travel_m),
+        "energy_audit_residual" => Some(s.energy_audit_residual),
+        _ => None,
+    }
+}
+
+fn status_name(s: Status) -> &'static str {
+    match s {
+        Status::Ok => "ok",
+        Status::Limit => "limit",
+        Status::Diverged => "diverged",
+    }
+}
+
+/// Evaluates designs of one study, with its journal and log.
+pub struct Evaluator<'a> {
+    pub spec: &'a StudySpec,
+    pub base: Model,
+    pub members: Vec<Member>,
+    journal: Option<&'a Journal>,
+    prefix: String,
+    log: Mutex<Vec<Record>>,
+    /// This run's evaluations by key: a design requested twice is simulated once.
+    done: Mutex<HashMap<String, Arc<OnceLock<Evaluation>>>>,
+    observer: Option<Box<dyn Fn(&Record) + Send + Sync + 'a>>,
+}
+
+impl<'a> Evaluator<'a> {
+    /// An evaluator for `spec` over `base`, journaling to `journal`.
+    pub fn new(spec: &'a StudySpec, base: Model, journal: Option<&'a Journal>) -> Evaluator<'a> {
+        let n = spec.members();
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(spec.study.seed ^ 0x9e37_79b9_7f4a_7c15);
+        let factors = &spec.objective.amplitude_factors;
+        let j = spec.objective.jitter;
+        let members: Vec<Member> = (0..n)
+            .map(|m| Member {
+                amplitude: factors[m % factors.len()],
+                jitter: spec
+                    .variables
+                    .iter()
+                    .map(|_| {
+                        if j > 0.0 {
+                            rng.random_range(-j..=j)
+                        } else {
+                            0.0
+                        }
+                    })
+                    .collect(),
+            })
+            .collect();
+        let prefix = format!(
+            "vamp {}\nobjective {}\nrobust {:?}\nmembers {}\nconstraints {}\npenalty {}\nwall {}\n",
+            env!("CARGO_PKG_VERSION"),
+            serde_json::to_string(&spec.objective).unwrap_or_default(),
+            spec.robust(),
+            serde_json::to_string(&members).unwrap_or_default(),
+            serde_json::to_string(&spec.constraints).unwrap_or_default(),
+            spec.evaluation.penalty,
+            spec.evaluation.wall_limit_s,
+        );
+        Evaluator {
+            spec,
+            base,
+            members,
+            journal,
+            prefix,
+            log: Mutex::new(Vec::new()),
+            done: Mutex::new(HashMap::new()),
+            observer: None,
+        }
+    }
+
+    /// Call `f` after every evaluation (progress display, live output).
+    pub fn with_observer(mut self, f: impl Fn(&Record) + Send + Sync + 'a) -> Self {
+        self.observer = Some(Box::new(f));
+        self
+    }
+
+    /// The model of a design given by physical values.
+    pub fn model_at(&self, values: &[f64]) -> Result<Model, String> {
+        let sets: Vec<String> = self
+            .spec
+            .variables
+            .iter()
+            .zip(values)
+            .map(|(v, x)| format!("{}={x:?}", v.key))
+            .collect();
+        let m = self.base.with_overrides(&sets).map_err(|e| e.to_string())?;
+        m.validate().map_err(|e| e.to_string())?;
+        Ok(m)
+    }
+
+    /// Evaluate the design at unit coordinates `unit`, tagged (stream, seq).
+    pub fn evaluate(&self, stream: usize, seq: usize, unit: &[f64]) -> Evaluation {
+        let values: Vec<f64> = self
+            .spec
+            .variables
+            .iter()
+            .zip(unit)
+            .map(|(v, u)| v.value(*u))
+            .collect();
+        let (eval, reused) = self.evaluate_values(&values);
+        let rec = Record {
+            stream,
+            seq,
+            eval: eval.clone(),
+            reused,
+        };
+        if let Some(f) = &self.observer {
+            f(&rec);
+        }
+        self.log.lock().expect("log lock").push(rec);
+        eval
+    }
+
+    fn evaluate_values(&self, values: &[f64]) -> (Evaluation, bool) {
+        let spec = self.spec;
+        let model = match self.model_at(values) {
+            Ok(m) => m,
+            Err(reason) => {
+                let key = hash(&format!("{}invalid {:?}", self.prefix, values));
+                let e = Evaluation {
+                    key,
+                    values: values.to_vec(),
+                    status: "invalid".into(),
+                    reason: Some(reason),
+                    feasible: false,
+                    objective: None,
+                    nominal: None,
+                    robust: None,
+                    scores: BTreeMap::new(),
+                    limit_time: None,
+                    cost: spec.evaluation.penalty + 3.0,
+                    simulations: 0,
+                    wall_time_s: 0.0,
+                };
+                return (e, false);
+            }
+        };
+        let key = hash(&format!("{}{}", self.prefix, model.to_toml_string()));
+        if let Some(e) = self.journal.and_then(|j| j.get(&key)) {
+            return (e.clone(), true);
+        }
+        let cell = self
+            .done
+            .lock()
+            .expect("cache lock")
+            .entry(key.clone())
+            .or_default()
+            .clone();
+        let mut computed = false;
+        let e = cell.get_or_init(|| {
+            computed = true;
+            self.compute(key, values, model)
+        });
+        (e.clone(), !computed)
+    }
+
+    /// Simulate a design and its ensemble, judge it and journal it.
+    fn compute(&self, key: String, values: &[f64], model: Model) -> Evaluation {
+        let spec = self.spec;
+        let start = Instant::now();
+        // the nominal design and its perturbed members, in parallel
+        let mut models = vec![Ok(model.clone())];
+        for m in &self.members {
+            let perturbed: Vec<f64> = spec
+                .variables
+                .iter()
+                .zip(values)
+                .zip(&m.jitter)
+                .map(|((v, x), j)| (x * (1.0 + j)).clamp(v.min, v.max))
+                .collect();
+            models.push(self.model_at(&perturbed).and_then(|mm| {
+                let w = mm.initial.w_attach * m.amplitude;
+                mm.with_overrides(&[format!("initial.w_attach={w:?}")])
+                    .map_err(|e| e.to_string())
+            }));
+        }
+        let opts = RunOptions {
+            wall_limit_s: Some(spec.evaluation.wall_limit_s),
+        };
+        let runs: Vec<Result<Summary, String>> = models
+            .par_iter()
+            .map(|m| {
+                let m = m.as_ref().map_err(|e| e.clone())?;
+                simulate_with(m, opts)
+                    .map(|r| r.summary)
+                    .map_err(|e| e.to_string())
+            })
+            .collect();
+        let e = self.judge(key, values, &runs, start.elapsed().as_secs_f64());
+        if let Some(j) = self.journal {
+            if let Err(err) = j.append(&e) {
+                eprintln!(
+                    "warning: could not write the journal {}: {err}",
+                    j.path().display()
+                );
+            }
+        }
+        e
+    }
+
+    /// Feasibility, objective and cost of a design from its runs.
+    fn judge(
+        &self,
+        key: String,
+        values: &[f64],
+        runs: &[Result<Summary, String>],
+        wall: f64,
+    ) -> Evaluation {
+        let spec = self.spec;
+        let obj = &spec.objective.score;
+        let mut violation = 0.0;
+        let mut reasons: Vec<String> = Vec::new();
+        let (status, scores, limit_time, nominal) = match &runs[0] {
+            Ok(s) => {
+                let scores: BTreeMap<String, Option<f64>> = super::spec::SCORES
+                    .iter()
+                    .map(|(n, _)| (n.to_string(), score_of(s, n)))
+                    .collect();
+                match s.status {
+                    Status::Ok => {}
+                    Status::Limit => {
+                        let t = s.limit_time.unwrap_or(0.0);
+                        violation += 1.0 + (1.0 - t / s.end_time.max(t).max(1e-300));
+                        reasons.push(
+                            s.reason
+                                .clone()
+                                .unwrap_or_else(|| "hit the hard limit".into()),
+                        );
+                    }
+                    Status::Diverged => {
+                        violation += 2.0;
+                        reasons.push(s.reason.clone().unwrap_or_else(|| "diverged".into()));
+                    }
+                }
+                (
+                    status_name(s.status).to_string(),
+                    scores,
+                    s.limit_time,
+                    score_of(s, obj),
+                )
+            }
+            Err(e) => {
+                violation += 3.0;
+                reasons.push(e.clone());
+                ("invalid".to_string(), BTreeMap::new(), None, None)
+            }
+        };
+        if status == "ok" {
+            if nominal.is_none() {
+                violation += 1.0;
+                reasons.push(format!("{obj} could not be fitted"));
+            }
+            for c in &spec.constraints {
+                let v = scores.get(&c.score).copied().flatten();
+                match v {
+                    None => {
+                        violation += 1.0;
+                        reasons.push(format!("{} is undefined", c.score));
+                    }
+                    Some(v) => {
+                        if let Some(lo) = c.min {
+                            if v < lo {
+                                violation += (lo - v) / lo.abs().max(1e-12);
+                                reasons.push(format!("{} = {v:.6} < {lo}", c.score));
+                            }
+                        }
+                        if let Some(hi) = c.max {
+                            if v > hi {
+                                violation += (v - hi) / hi.abs().max(1e-12);
+                                reasons.push(format!("{} = {v:.6} > {hi}", c.score));
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        // the robust objective over the members
+        let robust = if spec.robust() == Robust::None {
+            None
+        } else {
+            let mut vals = Vec::with_capacity(runs.len() - 1);
+            let mut failed = 0;
+            for r in &runs[1..] {
+                match r {
+                    Ok(s) if s.status == Status::Ok => match score_of(s, obj) {
+                        Some(v) => vals.push(v),
+                        None => failed += 1,
+                    },
+                    _ => failed += 1,
+                }
+            }
+            if failed > 0 {
+                violation += failed as f64 / (runs.len() - 1) as f64;
+                reasons.push(format!(
+                    "{failed} of {} ensemble members failed",
+                    runs.len() - 1
+                ));
+                None
+            } else {
+                Some(summarise(
+                    &mut vals,
+                    spec.robust(),
+                    spec.objective.quantile,
+                    spec.objective.sense,
+                ))
+            }
+        };
+        let feasible = violation == 0.0;
+        let objective = if feasible {
+            if spec.robust() == Robust::None {
+                nominal
+            } else {
+                robust
+            }
+        } else {
+            None
+        };
+        let cost = match objective {
+            Some(v) => match spec.objective.sense {
+                Sense::Maximise => -v,
+                Sense::Minimise => v,
+            },
+            None => spec.evaluation.penalty + violation,
+        };
+        Evaluation {
+            key,
+            values: values.to_vec(),
+            status,
+            reason: (!reasons.is_empty()).then(|| reasons.join("; ")),
+            feasible,
+            objective,
+            nominal,
+            robust,
+            scores,
+            limit_time,
+            cost,
+            simulations: runs.len(),
+            wall_time_s: wall,
+        }
+    }
+
+    /// Every evaluation so far, in the optimiser's request order.
+    pub fn records(&self) -> Vec<Record> {
+        let mut v = self.log.lock().expect("log lock").clone();
+        v.sort_by_key(|r| (r.stream, r.seq));
+        v
+    }
+}
+
+/// The mean, or the low quantile (the bad side for the sense), of the values.
+pub fn summarise(vals: &mut [f64], robust: Robust, q: f64, sense: Sense) -> f64 {
+    match robust {
+        Robust::Mean | Robust::None => vals.iter().sum::<f64>() / vals.len() as f64,
+        Robust::Quantile => {
+            vals.sort_by(|a, b| a.total_cmp(b));
+            // the pessimistic quantile: low for a maximised score, high for a minimised one
+            let p = match sense {
+                Sense::Maximise => q,
+                Sense::Minimise => 1.0 - q,
+            };
+            let pos = p * (vals.len() - 1) as f64;
+            let (lo, hi) = (pos.floor() as usize, pos.ceil() as usize);
+            vals[lo] + (pos - lo as f64) * (vals[hi] - vals[lo])
+        }
+    }
+}

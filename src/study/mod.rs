@@ -1,0 +1,14 @@
+//! Studies: many simulations driven by an outer method. A study file names a
+//! base design, variables with bounds, an objective and constraints
+//! ([`spec`]); designs are evaluated in parallel with a robust ensemble and
+//! an append-only journal ([`evaluate`], [`journal`]); optimisers search the
+//! variables ([`optimise`]).
+
+pub mod evaluate;
+pub mod journal;
+pub mod optimise;
+pub mod spec;
+
+pub use evaluate::{Evaluation, Evaluator, Record};
+pub use journal::Journal;
+pub use spec::{load, StudySpec};

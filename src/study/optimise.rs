@@ -1,0 +1,250 @@
+//! The outer optimisers (argmin) over the unit cube of the study variables.
+//!
+//! Bounds: every method works on unit coordinates `u in [0, 1]^d`, mapped to
+//! each variable's bounds (linearly, or in log space for `log = true`).
+//! Particle swarm clamps its particles to the cube itself; Brent and golden
+//! section bracket [0, 1]; Nelder-Mead's trial points are projected onto the
+//! cube and evaluated there, with a cost surcharge of 1 per unit of distance
+//! outside it so that the simplex comes back.
+//!
+//! Budget: each evaluation request is numbered within its stream; a request
+//! past the stream's share of `study.budget` ends that optimiser run.
+//! Particle swarm and the 1-D methods are one stream; Nelder-Mead has one
+//! stream per start with an equal share, and the starts run in parallel.
+//! The request order, and so the result, is the same for any thread count.
+
+use super::evaluate::{Evaluator, Record};
+use super::spec::{Method, Optimiser};
+use argmin::core::{CostFunction, Error, Executor, SendAlias, SyncAlias};
+use argmin::solver::brent::BrentOpt;
+use argmin::solver::goldensectionsearch::GoldenSectionSearch;
+use argmin::solver::neldermead::NelderMead;
+use argmin::solver::particleswarm::ParticleSwarm;
+use rand::{Rng, SeedableRng};
+use rand_xoshiro::Xoshiro256PlusPlus;
+use rayon::prelude::*;
+use std::sync::Mutex;
+
+/// The error that ends an optimiser run when its budget is spent.
+#[derive(Debug, thiserror::Error)]
+#[error("evaluation budget spent")]
+struct BudgetSpent;
+
+/// What an optimiser minimises: a cost over the unit cube, told which
+/// stream and request number asks (so results can be ordered and journaled).
+pub trait UnitCost: Sync {
+    fn cost(&self, stream: usize, seq: usize, unit: &[f64]) -> f64;
+}
+
+impl UnitCost for Evaluator<'_> {
+    fn cost(&self, stream: usize, seq: usize, unit: &[f64]) -> f64 {
+        self.evaluate(stream, seq, unit).cost
+    }
+}
+
+/// One optimiser stream's view of the study: a cost over unit coordinates.
+struct Stream<'e> {
+    ev: &'e dyn UnitCost,
+    id: usize,
+    next: Mutex<usize>,
+    budget: usize,
+}
+
+impl Stream<'_> {
+    /// Reserve `n` request numbers; fewer if the budget runs out.
+    fn reserve(&self, n: usize) -> (usize, usize) {
+        let mut next = self.next.lock().expect("stream lock");
+        let first = *next;
+        let take = n.min(self.budget.saturating_sub(first));
+        *next += take;
+        (first, take)
+    }
+
+    fn cost_at(&self, seq: usize, x: &[f64]) -> f64 {
+        let mut outside = 0.0;
+        let unit: Vec<f64> = x
+            .iter()
+            .map(|&v| {
+                let c = if v.is_finite() {
+                    v.clamp(0.0, 1.0)
+                } else {
+                    0.5
+                };
+                outside += (v - c).abs();
+                c
+            })
+            .collect();
+        self.ev.cost(self.id, seq, &unit) + outside
+    }
+}
+
+impl CostFunction for Stream<'_> {
+    type Param = Vec<f64>;
+    type Output = f64;
+
+    fn cost(&self, x: &Vec<f64>) -> Result<f64, Error> {
+        let (seq, take) = self.reserve(1);
+        if take == 0 {
+            return Err(BudgetSpent.into());
+        }
+        Ok(self.cost_at(seq, x))
+    }
+
+    /// A swarm's evaluations run in parallel, numbered in particle order.
+    fn bulk_cost<P>(&self, params: &[P]) -> Result<Vec<f64>, Error>
+    where
+        P: std::borrow::Borrow<Vec<f64>> + SyncAlias,
+        f64: SendAlias,
+        Self: SyncAlias,
+    {
+        let (first, take) = self.reserve(params.len());
+        let owned: Vec<Vec<f64>> = params[..take].iter().map(|p| p.borrow().clone()).collect();
+        let costs: Vec<f64> = owned
+            .par_iter()
+            .enumerate()
+            .map(|(i, p)| self.cost_at(first + i, p))
+            .collect();
+        if take < params.len() {
+            return Err(BudgetSpent.into());
+        }
+        Ok(costs)
+    }
+}
+
+/// The same stream for the one-dimensional methods.
+struct Line<'s, 'e>(&'s Stream<'e>);
+
+impl CostFunction for Line<'_, '_> {
+    type Param = f64;
+    type Output = f64;
+
+    fn cost(&self, x: &f64) -> Result<f64, Error> {
+        self.0.cost(&vec![*x])
+    }
+}
+
+/// Run a study's optimiser to its budget. Returns why each stream stopped.
+pub fn run(ev: &Evaluator<'_>) -> Vec<String> {
+    let spec = ev.spec;
+    minimise(
+        ev,
+        spec.variables.len(),
+        &spec.optimiser,
+        spec.study.budget,
+        spec.study.seed,
+    )
+}
+
+/// Minimise `cost` over `[0, 1]^d` with the method `op`, at most `budget`
+/// evaluations, seeded by `seed`. Returns why each stream stopped.
+pub fn minimise(
+    ev: &dyn UnitCost,
+    d: usize,
+    op: &Optimiser,
+    budget: usize,
+    seed: u64,
+) -> Vec<String> {
+    let ended = |r: Result<String, Error>| match r {
+        Ok(s) => s,
+        Err(e) if e.is::<BudgetSpent>() => "evaluation budget spent".to_string(),
+        Err(e) => format!("optimiser stopped: {e}"),
+    };
+    match op.method {
+        Method::ParticleSwarm => {
+            let stream = Stream {
+                ev,
+                id: 0,
+                next: Mutex::new(0),
+                budget,
+            };
+            let solver = ParticleSwarm::new((vec![0.0; d], vec![1.0; d]), op.particles)
+                .with_rng_generator(Xoshiro256PlusPlus::seed_from_u64(seed));
+            let iters = (budget / op.particles) as u64 + 1;
+            let r = Executor::new(stream, solver)
+                .configure(|s| s.max_iters(iters))
+                .run()
+                .map(|r| format!("{:?}", r.state().termination_status));
+            vec![ended(r)]
+        }
+        Method::NelderMead => {
+            let starts = op.starts;
+            let share = (budget / starts).max(d + 2);
+            let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+            let points: Vec<Vec<f64>> = (0..starts)
+                .map(|s| {
+                    if s == 0 {
+                        vec![0.5; d]
+                    } else {
+                        (0..d).map(|_| rng.random_range(0.05..0.95)).collect()
+                    }
+                })
+                .collect();
+            points
+                .par_iter()
+                .enumerate()
+                .map(|(s, x0)| {
+                    let stream = Stream {
+                        ev,
+                        id: s,
+                        next: Mutex::new(0),
+                        budget: share,
+                    };
+                    let mut simplex = vec![x0.clone()];
+                    for i in 0..d {
+                        let mut v = x0.clone();
+                        v[i] = if v[i] + 0.15 <= 1.0 {
+                            v[i] + 0.15
+                        } else {
+                            v[i] - 0.15
+                        };
+                        simplex.push(v);
+                    }
+                    let r = NelderMead::new(simplex)
+                        .with_sd_tolerance(op.tolerance * op.tolerance)
+                        .map_err(Error::from)
+                        .and_then(|nm| {
+                            Executor::new(stream, nm)
+                                .configure(|s| s.max_iters(10 * share as u64))
+                                .run()
+                                .map(|r| format!("{:?}", r.state().termination_status))
+                        });
+                    ended(r)
+                })
+                .collect()
+        }
+        Method::Brent | Method::GoldenSection => {
+            let stream = Stream {
+                ev,
+                id: 0,
+                next: Mutex::new(0),
+                budget,
+            };
+            let line = Line(&stream);
+            let r = if op.method == Method::Brent {
+                let solver = BrentOpt::new(0.0, 1.0).set_tolerance(1e-8, op.tolerance);
+                Executor::new(line, solver)
+                    .configure(|s| s.max_iters(budget as u64))
+                    .run()
+                    .map(|r| format!("{:?}", r.state().termination_status))
+            } else {
+                GoldenSectionSearch::new(0.0, 1.0)
+                    .and_then(|g| g.with_tolerance(op.tolerance))
+                    .and_then(|solver| {
+                        Executor::new(line, solver)
+                            .configure(|s| s.param(0.5).max_iters(budget as u64))
+                            .run()
+                            .map(|r| format!("{:?}", r.state().termination_status))
+                    })
+            };
+            vec![ended(r)]
+        }
+    }
+}
+
+/// The best feasible record: least cost, ties to the earliest request.
+pub fn best(records: &[Record]) -> Option<&Record> {
+    records
+        .iter()
+        .filter(|r| r.eval.feasible)
+        .min_by(|a, b| a.eval.cost.total_cmp(&b.eval.cost))
+}

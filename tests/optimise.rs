@@ -1,0 +1,404 @@
+//! Optimisation studies: the optimisers on analytic functions with known
+//! optima, a study end to end, determinism across thread counts, resume
+//! after a kill, and bad study files.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use vamp::study::optimise::{minimise, UnitCost};
+use vamp::study::spec::{Method, Optimiser};
+
+struct Quadratic {
+    centre: Vec<f64>,
+}
+
+impl UnitCost for Quadratic {
+    fn cost(&self, _stream: usize, _seq: usize, u: &[f64]) -> f64 {
+        u.iter()
+            .zip(&self.centre)
+            .map(|(a, c)| (a - c) * (a - c))
+            .sum()
+    }
+}
+
+/// Records every request so the best point can be read back.
+struct Logged<F: UnitCost> {
+    f: F,
+    log: std::sync::Mutex<Vec<(f64, Vec<f64>)>>,
+}
+
+impl<F: UnitCost> UnitCost for Logged<F> {
+    fn cost(&self, s: usize, q: usize, u: &[f64]) -> f64 {
+        let c = self.f.cost(s, q, u);
+        self.log.lock().unwrap().push((c, u.to_vec()));
+        c
+    }
+}
+
+fn best_point(method: Method, centre: Vec<f64>, budget: usize) -> (Vec<f64>, usize) {
+    let d = centre.len();
+    let f = Logged {
+        f: Quadratic { centre },
+        log: Default::default(),
+    };
+    let op = Optimiser {
+        method,
+        particles: 12,
+        starts: 3,
+        tolerance: 1e-6,
+    };
+    minimise(&f, d, &op, budget, 5);
+    let log = f.log.into_inner().unwrap();
+    let n = log.len();
+    let best = log.into_iter().min_by(|a, b| a.0.total_cmp(&b.0)).unwrap();
+    (best.1, n)
+}
+
+#[test]
+fn every_optimiser_finds_a_bounded_optimum() {
+    // interior optimum
+    for (m, tol) in [(Method::ParticleSwarm, 2e-2), (Method::NelderMead, 1e-3)] {
+        let (x, n) = best_point(m, vec![0.3, 0.8], 400);
+        assert!(n <= 400, "{m:?} used {n} evaluations");
+        assert!(
+            (x[0] - 0.3).abs() < tol && (x[1] - 0.8).abs() < tol,
+            "{m:?}: {x:?}"
+        );
+    }
+    // optimum outside the box: the answer is on the bound
+    for (m, tol) in [(Method::ParticleSwarm, 2e-2), (Method::NelderMead, 1e-3)] {
+        let (x, _) = best_point(m, vec![1.4, 0.5], 400);
+        assert!(
+            (x[0] - 1.0).abs() < tol && (x[1] - 0.5).abs() < tol,
+            "{m:?}: {x:?}"
+        );
+        assert!(x.iter().all(|v| (0.0..=1.0).contains(v)));
+    }
+    for m in [Method::Brent, Method::GoldenSection] {
+        let (x, n) = best_point(m, vec![0.37], 100);
+        assert!(n <= 100);
+        assert!((x[0] - 0.37).abs() < 1e-4, "{m:?}: {x:?}");
+        let (x, _) = best_point(m, vec![-0.2], 100);
+        assert!(x[0] < 1e-3, "{m:?} at the lower bound: {x:?}");
+    }
+}
+
+fn vamp(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_vamp"))
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("vamp-opt-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+const SMALL: &str = r#"
+[study]
+name = "small"
+seed = 9
+budget = 12
+
+[base]
+case = "inertial-control"
+set = ["simulation.duration=3"]
+
+[[variable]]
+key = "generator.resistance"
+min = 1.0
+max = 50.0
+log = true
+
+[[variable]]
+key = "controller.threshold"
+min = 0.05
+max = 0.3
+
+[objective]
+robust = "quantile"
+quantile = 0.25
+
+[[constraint]]
+score = "min_reach_margin"
+min = 0.0005
+
+[optimiser]
+method = "particle-swarm"
+particles = 4
+"#;
+
+fn write_study(dir: &Path, text: &str) -> PathBuf {
+    let p = dir.join("study.toml");
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+#[test]
+fn a_small_study_runs_end_to_end_and_its_best_design_reruns() {
+    let dir = tmp("e2e");
+    let study = write_study(&dir, SMALL);
+    let out = dir.join("out");
+    let (code, stdout, err) = vamp(&[
+        "optimise",
+        study.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(stdout.contains("12 evaluations"), "{stdout}");
+    for f in [
+        "evaluations.csv",
+        "best.json",
+        "best.toml",
+        "convergence.png",
+        "convergence.svg",
+        "best_vs_base.png",
+        "journal.jsonl",
+    ] {
+        assert!(out.join(f).exists(), "missing {f}");
+    }
+    let csv = std::fs::read_to_string(out.join("evaluations.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 13);
+    assert!(csv.lines().next().unwrap().contains("generator.resistance"));
+    let best: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("best.json")).unwrap()).unwrap();
+    let b = &best["best"];
+    assert!(b["objective_robust"].is_f64() && b["objective_nominal"].is_f64());
+    assert_eq!(b["objective"], b["objective_robust"]);
+    assert_eq!(best["model"]["simulation"]["duration"], 3.0);
+    // the model file reruns the best design's nominal scores exactly
+    let rerun = dir.join("rerun");
+    let (code, _, err) = vamp(&[
+        "simulate",
+        "--config",
+        out.join("best.toml").to_str().unwrap(),
+        "--out",
+        rerun.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(rerun.join("summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(s["decay_rate_energy"], b["scores"]["decay_rate_energy"]);
+    assert_eq!(s["decay_rate_energy"], b["objective_nominal"]);
+    // a second run into the same folder is refused without --resume
+    let (code, _, err) = vamp(&[
+        "optimise",
+        study.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert_eq!(code, 2);
+    assert!(err.contains("--resume"), "{err}");
+}
+
+#[test]
+fn the_same_seed_gives_the_same_best_with_one_and_two_threads() {
+    let dir = tmp("threads");
+    let study = write_study(
+        &dir,
+        &SMALL.replace(
+            "method = \"particle-swarm\"\nparticles = 4",
+            "method = \"nelder-mead\"\nstarts = 2",
+        ),
+    );
+    let mut bests = Vec::new();
+    for t in ["1", "2"] {
+        let out = dir.join(format!("out{t}"));
+        let (code, _, err) = vamp(&[
+            "optimise",
+            study.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--threads",
+            t,
+            "--quiet",
+        ]);
+        assert_eq!(code, 0, "{err}");
+        bests.push(std::fs::read_to_string(out.join("best.json")).unwrap());
+    }
+    assert_eq!(bests[0], bests[1]);
+}
+
+#[test]
+fn a_killed_study_resumes_without_losing_or_repeating_evaluations() {
+    let dir = tmp("resume");
+    let text = SMALL
+        .replace("budget = 12", "budget = 48")
+        .replace("set = [\"simulation.duration=3\"]", "set = []");
+    let study = write_study(&dir, &text);
+    // the reference: uninterrupted
+    let full = dir.join("full");
+    let (code, _, err) = vamp(&[
+        "optimise",
+        study.to_str().unwrap(),
+        "--out",
+        full.to_str().unwrap(),
+        "--quiet",
+        "--threads",
+        "2",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    // killed once the journal holds a few evaluations
+    let out = dir.join("killed");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_vamp"))
+        .args([
+            "optimise",
+            study.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+            "--threads",
+            "2",
+        ])
+        .spawn()
+        .unwrap();
+    let journal = out.join("journal.jsonl");
+    let t0 = std::time::Instant::now();
+    loop {
+        let n = std::fs::read_to_string(&journal)
+            .map(|s| s.lines().count())
+            .unwrap_or(0);
+        if n >= 6 || t0.elapsed().as_secs() > 60 {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let done = std::fs::read_to_string(&journal).unwrap();
+    let finished = done
+        .lines()
+        .filter(|l| serde_json::from_str::<serde_json::Value>(l).is_ok())
+        .count();
+    assert!(
+        finished >= 6 && finished < 48,
+        "killed after {finished} evaluations"
+    );
+    // a torn last line, as a kill mid-write leaves it
+    std::fs::write(&journal, format!("{done}{{\"key\": \"torn")).unwrap();
+    let (code, _, err) = vamp(&[
+        "optimise",
+        study.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+        "--resume",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let json = |p: PathBuf| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
+    };
+    let run = json(out.join("run.json"));
+    let reference = json(full.join("run.json"));
+    assert_eq!(run["evaluations"], 48);
+    // nothing finished before the kill is simulated again, nothing is lost
+    let before: u64 = done
+        .lines()
+        .filter_map(|l| serde_json::from_str::<serde_json::Value>(l).ok())
+        .map(|v| v["simulations"].as_u64().unwrap())
+        .sum();
+    assert_eq!(
+        run["simulations_run"].as_u64().unwrap() + before,
+        reference["simulations_run"].as_u64().unwrap()
+    );
+    let keys = |p: PathBuf| -> Vec<String> {
+        let mut k: Vec<String> = std::fs::read_to_string(p)
+            .unwrap()
+            .lines()
+            .filter_map(|l| serde_json::from_str::<serde_json::Value>(l).ok())
+            .map(|v| v["key"].as_str().unwrap().to_string())
+            .collect();
+        k.sort();
+        k
+    };
+    let resumed_keys = keys(journal.clone());
+    let mut unique = resumed_keys.clone();
+    unique.dedup();
+    assert_eq!(
+        unique.len(),
+        resumed_keys.len(),
+        "a design was simulated twice"
+    );
+    assert_eq!(resumed_keys, keys(full.join("journal.jsonl")));
+    assert_eq!(
+        std::fs::read_to_string(out.join("best.json")).unwrap(),
+        std::fs::read_to_string(full.join("best.json")).unwrap()
+    );
+}
+
+#[test]
+fn bad_study_files_get_clear_errors() {
+    let dir = tmp("bad");
+    let cases: &[(&str, &str, &[&str])] = &[
+        ("[study]\nname = \"x\"\n", "", &["variable"]),
+        (
+            "budget = 12",
+            "budgt = 12",
+            &["study.budgt", "unknown field"],
+        ),
+        (
+            "min = 1.0\nmax = 50.0",
+            "min = 50.0\nmax = 1.0",
+            &["generator.resistance", "min < max"],
+        ),
+        (
+            "[objective]",
+            "[objective]\nscore = \"speed\"",
+            &["objective.score", "speed", "decay_rate_energy"],
+        ),
+        (
+            "particles = 4",
+            "particles = 4\nmethod = \"brent\"",
+            &["optimiser.method", "one variable"],
+        ),
+        (
+            "key = \"generator.resistance\"",
+            "key = \"generator.resistanse\"",
+            &["generator.resistanse"],
+        ),
+        ("case = \"inertial-control\"", "case = \"nope\"", &["nope"]),
+    ];
+    for (from, to, words) in cases {
+        let text = if to.is_empty() {
+            from.to_string()
+        } else {
+            SMALL.replacen(from, to, 1)
+        };
+        let text = if text == *from {
+            text
+        } else {
+            text.replace(
+                "method = \"particle-swarm\"\n",
+                if to.contains("brent") {
+                    ""
+                } else {
+                    "method = \"particle-swarm\"\n"
+                },
+            )
+        };
+        let study = write_study(&dir, &text);
+        let (code, _, err) = vamp(&[
+            "optimise",
+            study.to_str().unwrap(),
+            "--out",
+            dir.join("o").to_str().unwrap(),
+            "--quiet",
+        ]);
+        assert_eq!(code, 2, "{to}: {err}");
+        assert!(!err.contains("panicked"));
+        for w in *words {
+            assert!(err.contains(w), "{to}: `{}` lacks `{w}`", err.trim());
+        }
+    }
+}
