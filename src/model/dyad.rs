@@ -131,17 +131,32 @@ impl Dyad {
         })
     }
 
+    /// Joint rates alone (no accelerations) for beam-end rate `w_dot` and arm-2 rate `l2_dot`.
+    pub fn joint_rates(&self, pose: &Pose, w_dot: f64, l2_dot: f64) -> V2 {
+        solve2(
+            &self.jacobian(pose),
+            [-pose.e12[0] * l2_dot, w_dot - pose.e12[1] * l2_dot],
+        )
+    }
+
+    /// Columns of the end-point Jacobian dP/dphi at a pose.
+    fn jacobian(&self, pose: &Pose) -> [V2; 2] {
+        let (l1, l2) = (self.l1, pose.l2);
+        [
+            [
+                l1 * pose.e1p[0] + l2 * pose.e12p[0],
+                l1 * pose.e1p[1] + l2 * pose.e12p[1],
+            ],
+            [l2 * pose.e12p[0], l2 * pose.e12p[1]],
+        ]
+    }
+
     /// Velocity and acceleration kinematics for beam-end rate `w_dot` and the
     /// imposed arm-2 rate and acceleration. The end point moves only in y.
     pub fn rates(&self, pose: &Pose, w_dot: f64, l2_dot: f64, l2_ddot: f64) -> Rates {
         let l1 = self.l1;
         let l2 = pose.l2;
-        let j1 = [
-            l1 * pose.e1p[0] + l2 * pose.e12p[0],
-            l1 * pose.e1p[1] + l2 * pose.e12p[1],
-        ];
-        let j2 = [l2 * pose.e12p[0], l2 * pose.e12p[1]];
-        let jac = [j1, j2];
+        let jac = self.jacobian(pose);
         // J phi' = (0, w') - e12 l2'
         let rhs = [-pose.e12[0] * l2_dot, w_dot - pose.e12[1] * l2_dot];
         let phi_dot = solve2(&jac, rhs);

@@ -458,7 +458,7 @@ impl Driver {
     fn total_energy(&self, y: &[f64], pr: &Probe, t: f64) -> (f64, f64, f64, [f64; 2]) {
         let arm = self.system.controller.arm(t);
         let eb = self.system.beam_energy(y);
-        match self.system.interact(pr, &arm) {
+        match self.system.observe(pr, &arm) {
             Ok(it) => (
                 eb + it.kinetic
                     + it.potential

@@ -82,6 +82,18 @@ pub struct Interaction {
     pub potential: f64,
 }
 
+/// The dyad and circuit as the output grid records them.
+#[derive(Debug, Clone, Copy)]
+pub struct Observation {
+    pub pose: Pose,
+    /// Armature current, A.
+    pub current: f64,
+    /// Kinetic energy of the arms and rotor, J.
+    pub kinetic: f64,
+    /// Potential energy of the arms under gravity, J.
+    pub potential: f64,
+}
+
 /// Indices of the parts of the state vector.
 #[derive(Debug, Clone, Copy)]
 pub struct Layout {
@@ -221,10 +233,10 @@ impl Coupled {
         let (eta, nu) = (&v[..n], &v[n..2 * n]);
         let mut pr = Probe::default();
         for k in 0..n {
-            let u = self.u[k];
-            pr.w += u * eta[k];
-            pr.wd += u * nu[k];
-            pr.p -= u * (self.damp[k] * nu[k] + self.omega2[k] * eta[k]);
+            let (e, w, u) = (eta[k], nu[k], self.u[k]);
+            pr.w += u * e;
+            pr.wd += u * w;
+            pr.p -= u * (self.damp[k] * w + self.omega2[k] * e);
         }
         if let Some(ic) = self.layout.current {
             pr.i = v[ic];
@@ -324,11 +336,7 @@ impl Coupled {
         } else {
             [0.0; 2]
         };
-        let omega = gen.omega(rates.phi_dot);
-        let (current, current_rate) = match gen.circuit {
-            Circuit::Inductive => (pr.i, gen.current_rate(pr.i, omega)),
-            _ => (gen.algebraic_current(omega), 0.0),
-        };
+        let (current, current_rate) = self.current(pr, gen.omega(rates.phi_dot));
         let q = gen.joint_torque(current);
         let mv = |v: [f64; 2]| {
             [
@@ -379,6 +387,40 @@ impl Coupled {
         })
     }
 
+    /// The armature current and its rate at rotor rate `omega`.
+    fn current(&self, pr: &Probe, omega: f64) -> (f64, f64) {
+        let gen = &self.generator;
+        match gen.circuit {
+            Circuit::Inductive => (pr.i, gen.current_rate(pr.i, omega)),
+            _ => (gen.algebraic_current(omega), 0.0),
+        }
+    }
+
+    /// What the output grid records of the dyad and circuit: a lighter
+    /// [`Coupled::interact`] without the accelerations and forces.
+    pub fn observe(&self, pr: &Probe, arm: &ArmState) -> Result<Observation, GeometryError> {
+        let dyad = &self.dyad;
+        let gen = &self.generator;
+        let pose = dyad.pose([self.x_a, pr.w], arm.l2)?;
+        let pd = dyad.joint_rates(&pose, pr.wd, arm.l2_dot);
+        let md = dyad.mass_matrix(&pose, gen.joint, gen.rotor_inertia);
+        let (current, _) = self.current(pr, gen.omega(pd));
+        let kinetic = 0.5
+            * (md[0][0] * pd[0] * pd[0]
+                + 2.0 * md[0][1] * pd[0] * pd[1]
+                + md[1][1] * pd[1] * pd[1]);
+        Ok(Observation {
+            pose,
+            current,
+            kinetic,
+            potential: if self.gravity != 0.0 {
+                dyad.potential(&pose, self.gravity)
+            } else {
+                0.0
+            },
+        })
+    }
+
     fn outputs(&self, pr: &Probe, arm: &ArmState) -> Result<[f64; 4], OutsideDomain> {
         let it = self.interact(pr, arm).map_err(|_| OutsideDomain)?;
         Ok([it.force, it.current_rate, it.joule_power, it.actuator_power])
@@ -405,15 +447,30 @@ impl StiffSystem for Coupled {
 
     fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), OutsideDomain> {
         let n = self.layout.n;
-        let pr = self.probe(y);
-        let arm = self.controller.arm(t);
-        let [force, di, pj, pa] = self.outputs(&pr, &arm)?;
+        let (eta, rest) = y.split_at(n);
+        let nu = &rest[..n];
+        let (d_eta, d_rest) = dy.split_at_mut(n);
+        let d_nu = &mut d_rest[..n];
+        // the beam's own accelerations and the four functionals in one pass
+        let mut pr = Probe::default();
         let mut ps = 0.0;
         for k in 0..n {
-            let nu = y[n + k];
-            dy[k] = nu;
-            dy[n + k] = self.fg[k] - self.damp[k] * nu - self.omega2[k] * y[k] + self.u[k] * force;
-            ps += self.damp[k] * nu * nu;
+            let (e, v, u) = (eta[k], nu[k], self.u[k]);
+            let acc = self.fg[k] - self.damp[k] * v - self.omega2[k] * e;
+            d_eta[k] = v;
+            d_nu[k] = acc;
+            pr.w += u * e;
+            pr.wd += u * v;
+            pr.p += u * acc;
+            ps += self.damp[k] * v * v;
+        }
+        if let Some(ic) = self.layout.current {
+            pr.i = y[ic];
+        }
+        let arm = self.controller.arm(t);
+        let [force, di, pj, pa] = self.outputs(&pr, &arm)?;
+        for (a, u) in d_nu.iter_mut().zip(&self.u) {
+            *a += u * force;
         }
         if let Some(ic) = self.layout.current {
             dy[ic] = di;
