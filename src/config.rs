@@ -336,31 +336,12 @@ pub struct Model {
 impl Model {
     /// Read a model from TOML text; keys not given keep MODEL.md's defaults.
     pub fn from_toml_str(text: &str) -> Result<Model, ConfigError> {
-        let table: toml::Table = text
-            .parse()
-            .map_err(|e: toml::de::Error| ConfigError::Parse(e.to_string()))?;
-        Model::from_table(table)
+        from_toml_str(text)
     }
 
     /// Build a model from a TOML table, naming the full key of any unknown or mistyped field.
     pub fn from_table(table: toml::Table) -> Result<Model, ConfigError> {
-        let value = toml::Value::Table(table);
-        serde_path_to_error::deserialize(value).map_err(|e| {
-            let path = e.path().to_string();
-            let inner = e.into_inner().to_string();
-            // the path is given in front; drop the TOML reader's own "in `key`" line
-            let inner = inner
-                .lines()
-                .filter(|l| !l.starts_with("in `"))
-                .collect::<Vec<_>>()
-                .join(" ");
-            let inner = inner.trim_end();
-            if path.is_empty() || path == "." {
-                ConfigError::Parse(inner.to_string())
-            } else {
-                ConfigError::Parse(format!("{path}: {inner}"))
-            }
-        })
+        from_table(table)
     }
 
     /// This model as a TOML table (the layout of a model file).
@@ -542,6 +523,35 @@ impl Model {
         }
         Ok(())
     }
+}
+
+/// Deserialize any configuration type (a model, a study file) from a TOML
+/// table, naming the full dotted path of an unknown or mistyped key.
+pub fn from_table<T: serde::de::DeserializeOwned>(table: toml::Table) -> Result<T, ConfigError> {
+    serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| {
+        let path = e.path().to_string();
+        let inner = e.into_inner().to_string();
+        // the path is given in front; drop the TOML reader's own "in `key`" line
+        let inner = inner
+            .lines()
+            .filter(|l| !l.starts_with("in `"))
+            .collect::<Vec<_>>()
+            .join(" ");
+        let inner = inner.trim_end();
+        if path.is_empty() || path == "." {
+            ConfigError::Parse(inner.to_string())
+        } else {
+            ConfigError::Parse(format!("{path}: {inner}"))
+        }
+    })
+}
+
+/// Parse TOML text into any configuration type, keys named as in [`from_table`].
+pub fn from_toml_str<T: serde::de::DeserializeOwned>(text: &str) -> Result<T, ConfigError> {
+    let table: toml::Table = text
+        .parse()
+        .map_err(|e: toml::de::Error| ConfigError::Parse(e.to_string()))?;
+    from_table(table)
 }
 
 fn finite(key: &str, v: f64) -> Result<(), ConfigError> {
