@@ -1,9 +1,12 @@
 //! The command line: argument parsing and the edge where models are read
 //! from files and results written to disk.
 
+pub mod compare;
 pub mod optimise;
 pub mod output;
 pub mod paper;
+pub mod sensitivity;
+pub mod thresholds;
 
 use crate::cases::{case, CASES};
 use crate::config::{ConfigError, Model};
@@ -58,6 +61,84 @@ pub enum Command {
         /// Continue a study from its journal in --out.
         #[arg(long)]
         resume: bool,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Tune the controller threshold of each mechanism (bracketing search,
+    /// fine sweep, robust optimum, plateau) and again under other assumptions.
+    Thresholds {
+        /// The study file, e.g. studies/paper-thresholds.toml.
+        study: PathBuf,
+        /// Output folder for thresholds.json, the CSV tables, figures and README.md.
+        #[arg(long)]
+        out: PathBuf,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Continue a study from its journal in --out.
+        #[arg(long)]
+        resume: bool,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Search the assumed parameters for a set under which the tuned
+    /// thresholds and the claims come out as the paper reports them.
+    Calibrate {
+        /// The study file, e.g. studies/paper-calibration.toml.
+        study: PathBuf,
+        /// Output folder for calibration.json, evaluations.csv, figures and README.md.
+        #[arg(long)]
+        out: PathBuf,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Continue a study from its journals in --out.
+        #[arg(long)]
+        resume: bool,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Compare named variants of a design (each optionally re-optimised);
+    /// write a table, figures and a README that ranks them.
+    Compare {
+        /// The comparison file, e.g. studies/geometries.toml.
+        study: PathBuf,
+        /// Output folder, e.g. results/geometries.
+        #[arg(long)]
+        out: PathBuf,
+        /// Continue the re-optimisations from their journals in --out.
+        #[arg(long)]
+        resume: bool,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Sensitivity of a study's scores to its variables: one-at-a-time
+    /// sweeps, local elasticities, Morris effects or Sobol indices.
+    Sensitivity {
+        /// The study file, e.g. studies/sensitivity-inertial.toml.
+        study: PathBuf,
+        /// Output folder for the indices (CSV, JSON), figures, README.md and journal.
+        #[arg(long)]
+        out: PathBuf,
+        /// oat, local, morris or sobol (overrides sensitivity.method).
+        #[arg(long)]
+        method: Option<String>,
+        /// A best.json of `vamp optimise`: its model is the base design.
+        #[arg(long)]
+        at: Option<PathBuf>,
+        /// Continue from the journal in --out (also: add another method's results there).
+        #[arg(long)]
+        resume: bool,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
         /// No progress bar.
         #[arg(long)]
         quiet: bool,
@@ -157,6 +238,36 @@ pub fn run(cli: Cli) -> Result<()> {
             Ok(())
         }
         Command::Paper { out } => paper::paper(&out),
+        Command::Thresholds {
+            study,
+            out,
+            threads,
+            resume,
+            quiet,
+        } => thresholds::thresholds(
+            &study,
+            &out,
+            &thresholds::StudyArgs {
+                threads,
+                resume,
+                quiet,
+            },
+        ),
+        Command::Calibrate {
+            study,
+            out,
+            threads,
+            resume,
+            quiet,
+        } => thresholds::calibrate(
+            &study,
+            &out,
+            &thresholds::StudyArgs {
+                threads,
+                resume,
+                quiet,
+            },
+        ),
         Command::Optimise {
             study,
             out,
@@ -171,6 +282,40 @@ pub fn run(cli: Cli) -> Result<()> {
             &optimise::OptimiseArgs {
                 budget,
                 seed,
+                threads,
+                resume,
+                quiet,
+            },
+        ),
+        Command::Compare {
+            study,
+            out,
+            resume,
+            threads,
+            quiet,
+        } => compare::compare(
+            &study,
+            &out,
+            &compare::CompareArgs {
+                resume,
+                threads,
+                quiet,
+            },
+        ),
+        Command::Sensitivity {
+            study,
+            out,
+            method,
+            at,
+            resume,
+            threads,
+            quiet,
+        } => sensitivity::sensitivity(
+            &study,
+            &out,
+            &sensitivity::SensitivityArgs {
+                method,
+                at,
                 threads,
                 resume,
                 quiet,

@@ -1,7 +1,9 @@
 //! Figures for people: reusable line plots written as PNG and SVG
 //! ([`plot`]), the beam's deflected shape ([`shape`]) and the figures of the
-//! paper reproduction ([`paper_figures`]).
+//! paper reproduction ([`paper_figures`]) and of the sensitivity methods
+//! ([`sensitivity`]).
 
 pub mod paper_figures;
 pub mod plot;
+pub mod sensitivity;
 pub mod shape;

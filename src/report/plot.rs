@@ -134,6 +134,9 @@ pub struct Panel {
     /// Fixed y range (in data units, also for a log axis); `None` spans the data.
     pub y_range: Option<(f64, f64)>,
     pub legend: Corner,
+    /// Names written on the y axis at y = 0, 1, 2, ... instead of numbers
+    /// (a bar chart's categories); empty for a numeric axis.
+    pub y_categories: Vec<String>,
 }
 
 impl Panel {
@@ -148,6 +151,7 @@ impl Panel {
             x_range: None,
             y_range: None,
             legend: Corner::UpperRight,
+            y_categories: Vec::new(),
         }
     }
 }
@@ -354,8 +358,10 @@ fn draw_panel<DB: DrawingBackend>(
     let (x0, x1) = p
         .x_range
         .unwrap_or_else(|| span(p.lines.iter().flat_map(|l| l.x.iter().copied()), 0.0));
+    let cats = &p.y_categories;
     let (y0, y1) = match (p.y_range, scale) {
         (Some((a, b)), _) => (to_axis(scale, a), to_axis(scale, b)),
+        (None, _) if !cats.is_empty() => (-0.6, cats.len() as f64 - 0.4),
         (None, YScale::Linear) => span(p.lines.iter().flat_map(|l| l.y.iter().copied()), 0.05),
         (None, YScale::Log10 { .. }) => {
             let (a, b) = span(
@@ -372,7 +378,12 @@ fn draw_panel<DB: DrawingBackend>(
         .margin(8)
         .margin_right(24)
         .x_label_area_size(48)
-        .y_label_area_size(78)
+        .y_label_area_size(if cats.is_empty() {
+            78
+        } else {
+            // about 8 px a character at 14 px, and a margin
+            24 + 8 * cats.iter().map(|c| c.chars().count()).max().unwrap_or(0) as u32
+        })
         .build_cartesian_2d(x0..x1, y0..y1)?;
     let decades = (y1 - y0).round().max(1.0) as usize;
     let log_label = |v: &f64| decade(v.round() as i64);
@@ -380,6 +391,14 @@ fn draw_panel<DB: DrawingBackend>(
     let y_span = y1 - y0;
     let x_tick = |v: &f64| format_tick(*v, x_span);
     let y_tick = |v: &f64| format_tick(*v, y_span);
+    let category = |v: &f64| {
+        let k = v.round();
+        if (v - k).abs() < 1e-6 && k >= 0.0 && (k as usize) < cats.len() {
+            cats[k as usize].clone()
+        } else {
+            String::new()
+        }
+    };
     let mut mesh = chart.configure_mesh();
     mesh.x_desc(&p.x_label)
         .y_desc(&p.y_label)
@@ -390,6 +409,7 @@ fn draw_panel<DB: DrawingBackend>(
         .x_labels(10)
         .x_label_formatter(&x_tick);
     match scale {
+        _ if !cats.is_empty() => mesh.y_labels(cats.len()).y_label_formatter(&category),
         YScale::Linear => mesh.y_labels(7).y_label_formatter(&y_tick),
         YScale::Log10 { .. } => mesh
             .y_labels(decades + 1)
@@ -507,4 +527,278 @@ pub fn decade(exponent: i64) -> String {
         s.push(SUP[c.to_digit(10).unwrap_or(0) as usize]);
     }
     s
+}
+
+/// Markers drawn over the bars of a [`BarPanel`], one per category (a
+/// prediction to compare the bars with, say).
+#[derive(Debug, Clone)]
+pub struct BarMarkers {
+    /// Legend text; `None` for no legend entry.
+    pub label: Option<String>,
+    pub values: Vec<Option<f64>>,
+    pub colour: Colour,
+}
+
+/// One panel of a [`BarChart`]: a horizontal bar per category.
+#[derive(Debug, Clone)]
+pub struct BarPanel {
+    pub title: String,
+    /// With its unit.
+    pub x_label: String,
+    /// One value per category; `None` draws no bar and writes "n/a".
+    pub values: Vec<Option<f64>>,
+    /// One colour per category (cycled if shorter).
+    pub colours: Vec<Colour>,
+    /// Legend text of the bars; `None` for no legend entry.
+    pub bar_label: Option<String>,
+    pub markers: Option<BarMarkers>,
+}
+
+/// Horizontal bar panels side by side, sharing the categories (top to
+/// bottom in the given order, named on the left of the first panel).
+#[derive(Debug, Clone)]
+pub struct BarChart {
+    /// Drawn across the top; `None` for no title.
+    pub title: Option<String>,
+    pub categories: Vec<String>,
+    pub panels: Vec<BarPanel>,
+    /// Size of one panel, px (the first is widened by the category names).
+    pub panel_size: (u32, u32),
+}
+
+impl BarChart {
+    /// Width of the category names beside the first panel, px.
+    fn name_width(&self) -> u32 {
+        let longest = self
+            .categories
+            .iter()
+            .map(|c| c.chars().count())
+            .max()
+            .unwrap_or(0);
+        (longest as u32 * 8 + 16).clamp(40, 360)
+    }
+
+    /// Size of the whole chart, px.
+    pub fn size(&self) -> (u32, u32) {
+        let title = if self.title.is_some() {
+            TITLE_HEIGHT
+        } else {
+            0
+        };
+        let n = self.panels.len().max(1) as u32;
+        (
+            n * self.panel_size.0 + self.name_width(),
+            self.panel_size.1 + title,
+        )
+    }
+}
+
+/// Write `<dir>/<stem>.png` and `<dir>/<stem>.svg` of a bar chart; returns both paths.
+pub fn write_bar_chart(
+    dir: &Path,
+    stem: &str,
+    chart: &BarChart,
+) -> Result<[PathBuf; 2], PlotError> {
+    ensure_font()?;
+    std::fs::create_dir_all(dir).map_err(|source| PlotError::Io {
+        path: dir.to_path_buf(),
+        source,
+    })?;
+    let png = dir.join(format!("{stem}.png"));
+    let svg = dir.join(format!("{stem}.svg"));
+    let size = chart.size();
+    {
+        let root = BitMapBackend::new(&png, size).into_drawing_area();
+        draw_bars(&root, chart).map_err(|e| draw_error(&png, e))?;
+        root.present().map_err(|e| draw_error(&png, e))?;
+    }
+    {
+        let root = SVGBackend::new(&svg, size).into_drawing_area();
+        draw_bars(&root, chart).map_err(|e| draw_error(&svg, e))?;
+        root.present().map_err(|e| draw_error(&svg, e))?;
+    }
+    Ok([png, svg])
+}
+
+/// A bar's value as written at its end: four significant digits.
+fn bar_value(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format_tick(v, 1.0);
+    }
+    let digits = (3 - v.abs().log10().floor() as i32).clamp(0, 8) as usize;
+    format!("{v:.digits$}").replace('-', "\u{2212}")
+}
+
+fn draw_bars<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    chart: &BarChart,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    root.fill(&WHITE)?;
+    let body = match &chart.title {
+        Some(t) => {
+            let (top, body) = root.split_vertically(TITLE_HEIGHT);
+            top.draw_text(
+                t,
+                &(FAMILY, 22).into_font().color(&BLACK),
+                (16, (TITLE_HEIGHT as i32 - 22) / 2),
+            )?;
+            body
+        }
+        None => root.clone(),
+    };
+    let names = chart.name_width();
+    let (left, rest) = body.split_horizontally(names + chart.panel_size.0);
+    let mut areas = vec![left];
+    let mut rest = rest;
+    for _ in 1..chart.panels.len() {
+        let (a, b) = rest.split_horizontally(chart.panel_size.0);
+        areas.push(a);
+        rest = b;
+    }
+    for (k, (panel, area)) in chart.panels.iter().zip(&areas).enumerate() {
+        let names_here = if k == 0 { names } else { 0 };
+        draw_bar_panel(area, panel, &chart.categories, names_here)?;
+    }
+    Ok(())
+}
+
+fn draw_bar_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    p: &BarPanel,
+    categories: &[String],
+    names: u32,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let n = categories.len().max(1);
+    let marks = p.markers.iter().flat_map(|m| m.values.iter().flatten());
+    let all: Vec<f64> = p
+        .values
+        .iter()
+        .flatten()
+        .chain(marks)
+        .copied()
+        .filter(|v| v.is_finite())
+        .collect();
+    let lo = all.iter().copied().fold(0.0_f64, f64::min);
+    let hi = all.iter().copied().fold(0.0_f64, f64::max);
+    let width = if hi - lo > 0.0 { hi - lo } else { 1.0 };
+    // room for the value written at the end of each bar
+    let (x0, x1) = (
+        if lo < 0.0 { lo - 0.2 * width } else { 0.0 },
+        hi + 0.2 * width,
+    );
+    let mut chart = ChartBuilder::on(area)
+        .caption(&p.title, (FAMILY, 17))
+        .margin(8)
+        .margin_right(24)
+        .x_label_area_size(48)
+        .y_label_area_size(names.max(8))
+        .build_cartesian_2d(x0..x1, 0.0..n as f64)?;
+    let x_span = x1 - x0;
+    let x_tick = |v: &f64| format_tick(*v, x_span);
+    chart
+        .configure_mesh()
+        .x_desc(&p.x_label)
+        .label_style((FAMILY, 14))
+        .axis_desc_style((FAMILY, 15))
+        .light_line_style(RGBColor(235, 235, 235))
+        .bold_line_style(RGBColor(215, 215, 215))
+        .disable_y_mesh()
+        .y_labels(0)
+        .x_labels(8)
+        .x_label_formatter(&x_tick)
+        .draw()?;
+    // category k sits in the band [n - k - 1, n - k], the first at the top
+    let centre = |k: usize| (n - k) as f64 - 0.5;
+    let text = (FAMILY, 13).into_font().color(&BLACK);
+    let right = text.pos(plotters::style::text_anchor::Pos::new(
+        plotters::style::text_anchor::HPos::Left,
+        plotters::style::text_anchor::VPos::Center,
+    ));
+    let mut bars = Vec::new();
+    let mut labels = Vec::new();
+    for (k, v) in p.values.iter().enumerate().take(n) {
+        let c = p
+            .colours
+            .get(k % p.colours.len().max(1))
+            .copied()
+            .unwrap_or(colours::BLUE);
+        match v {
+            Some(v) if v.is_finite() => {
+                let y = centre(k);
+                bars.push(Rectangle::new(
+                    [(0.0, y - 0.32), (*v, y + 0.32)],
+                    rgb(c).filled(),
+                ));
+                let at = if *v >= 0.0 { *v } else { 0.0 };
+                labels.push(
+                    EmptyElement::at((at, y)) + Text::new(bar_value(*v), (7, 0), right.clone()),
+                );
+            }
+            _ => labels.push(
+                EmptyElement::at((0.0, centre(k)))
+                    + Text::new("n/a".to_string(), (7, 0), right.clone()),
+            ),
+        }
+    }
+    let first = p.colours.first().copied().unwrap_or(colours::BLUE);
+    let anno = chart.draw_series(bars)?;
+    if let Some(label) = &p.bar_label {
+        anno.label(label.as_str()).legend(move |(x, y)| {
+            Rectangle::new([(x, y - 5), (x + 20, y + 5)], rgb(first).filled())
+        });
+    }
+    chart.draw_series(labels)?;
+    if let Some(m) = &p.markers {
+        let style = ShapeStyle {
+            color: rgb(m.colour).to_rgba(),
+            filled: true,
+            stroke_width: 1,
+        };
+        let points: Vec<(f64, f64)> = m
+            .values
+            .iter()
+            .enumerate()
+            .take(n)
+            .filter_map(|(k, v)| v.filter(|v| v.is_finite()).map(|v| (v, centre(k))))
+            .collect();
+        let anno = chart.draw_series(
+            points
+                .into_iter()
+                .map(|pt| EmptyElement::at(pt) + Rectangle::new([(-2, -11), (2, 11)], style)),
+        )?;
+        if let Some(label) = &m.label {
+            anno.label(label.as_str())
+                .legend(move |(x, y)| Rectangle::new([(x + 8, y - 7), (x + 12, y + 7)], style));
+        }
+    }
+    if p.bar_label.is_some() || p.markers.as_ref().is_some_and(|m| m.label.is_some()) {
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::LowerRight)
+            .background_style(WHITE.mix(0.85))
+            .border_style(RGBColor(160, 160, 160))
+            .label_font((FAMILY, 14))
+            .draw()?;
+    }
+    // the category names, right-aligned beside the first panel
+    if names > 0 {
+        let base = area.get_base_pixel();
+        let font =
+            (FAMILY, 14)
+                .into_font()
+                .color(&BLACK)
+                .pos(plotters::style::text_anchor::Pos::new(
+                    plotters::style::text_anchor::HPos::Right,
+                    plotters::style::text_anchor::VPos::Center,
+                ));
+        for (k, name) in categories.iter().enumerate() {
+            let (px, py) = chart.backend_coord(&(x0, centre(k)));
+            area.draw(&Text::new(
+                name.clone(),
+                (px - base.0 - 8, py - base.1),
+                font.clone(),
+            ))?;
+        }
+    }
+    Ok(())
 }

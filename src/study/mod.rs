@@ -2,12 +2,17 @@
 //! base design, variables with bounds, an objective and constraints
 //! ([`spec`]); designs are evaluated in parallel with a robust ensemble and
 //! an append-only journal ([`evaluate`], [`journal`]); optimisers search the
-//! variables ([`optimise`]).
+//! variables ([`optimise`]); sensitivity methods rank them around a design
+//! and over the box ([`sensitivity`]).
 
+pub mod calibrate;
+pub mod compare;
 pub mod evaluate;
 pub mod journal;
 pub mod optimise;
+pub mod sensitivity;
 pub mod spec;
+pub mod thresholds;
 
 pub use evaluate::{Evaluation, Evaluator, Record};
 pub use journal::Journal;

@@ -255,6 +255,9 @@ pub struct StudySpec {
     pub optimiser: Optimiser,
     #[serde(default)]
     pub evaluation: EvaluationSettings,
+    /// `[sensitivity]`: the settings of `vamp sensitivity`.
+    #[serde(default)]
+    pub sensitivity: Option<super::sensitivity::SensitivitySettings>,
 }
 
 /// Scores a study can optimise or constrain, with their units.
@@ -293,15 +296,7 @@ fn check_score(key: &str, name: &str) -> Result<(), ConfigError> {
 impl StudySpec {
     /// Parse a study from TOML text.
     pub fn from_toml_str(text: &str) -> Result<StudySpec, ConfigError> {
-        let table: toml::Table = text
-            .parse()
-            .map_err(|e: toml::de::Error| ConfigError::Parse(e.to_string()))?;
-        serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| {
-            let path = e.path().to_string();
-            let inner = e.into_inner().to_string();
-            let inner: Vec<&str> = inner.lines().filter(|l| !l.starts_with("in `")).collect();
-            ConfigError::Parse(format!("{path}: {}", inner.join(" ")))
-        })
+        crate::config::from_toml_str(text)
     }
 
     /// Whether any variable is a controller setting (robust objective by default).
