@@ -430,7 +430,7 @@ fn paper_outcomes() -> Vec<CaseOutcome> {
             let model = case(c.name).unwrap();
             let run = simulate(&model).unwrap();
             let modes = modal_analysis(&model).unwrap();
-            vamp::cli::paper::outcome(c, &model, &run, &modes)
+            vamp::paper::outcome(c, &model, &run, &modes)
         })
         .collect()
 }

@@ -3,9 +3,8 @@
 
 use super::output::write_run;
 use crate::cases::{case, Case, CASES};
-use crate::config::{ControllerKind, Model, Resistance};
-use crate::model::dyad::Dyad;
-use crate::paper::{self, CaseOutcome, CaseScores, Circuit, FirstMode, Mechanism};
+use crate::config::Model;
+use crate::paper::{self, outcome};
 use crate::report::paper_figures::{paper_figures, write_entry};
 use crate::report::shape::initial_shape;
 use crate::sim::{modal_analysis, simulate, ModalReport, Run};
@@ -17,63 +16,6 @@ use std::time::Instant;
 
 /// Folder of the figures, relative to the output folder.
 pub const FIGURES: &str = "figures";
-
-/// Which dyad and circuit a model has.
-pub fn classify(model: &Model) -> (Mechanism, Circuit) {
-    let m = &model.mechanism;
-    let mechanism = if m.mass.iter().chain(&m.inertia).all(|&v| v == 0.0) {
-        Mechanism::InertiaFree
-    } else {
-        Mechanism::Inertial
-    };
-    let circuit = match (model.generator.resistance, model.controller.kind) {
-        (Resistance::Open, _) => Circuit::Open,
-        (_, ControllerKind::None) => Circuit::Resistor,
-        (_, ControllerKind::RangeThreshold) => Circuit::Control,
-    };
-    (mechanism, circuit)
-}
-
-/// The equilibrium joint-1 angle (beam at rest, `w_a = 0`) for each arm-2
-/// length of a run, rad; NaN where the arms cannot reach.
-pub fn equilibrium_phi1(model: &Model, l2: &[f64]) -> Vec<f64> {
-    let m = &model.mechanism;
-    let h = model.beam.length / model.beam.elements as f64;
-    let x_a = (m.attach_node - 1) as f64 * h;
-    let dyad = Dyad::new(m, x_a);
-    let mut last: Option<(f64, f64)> = None;
-    l2.iter()
-        .map(|&l| match last {
-            Some((ll, v)) if ll == l => v,
-            _ => {
-                let v = dyad
-                    .pose([x_a, 0.0], l)
-                    .map(|p| p.phi1())
-                    .unwrap_or(f64::NAN);
-                last = Some((l, v));
-                v
-            }
-        })
-        .collect()
-}
-
-/// What the claims need from one finished case.
-pub fn outcome(case: &Case, model: &Model, run: &Run, modes: &ModalReport) -> CaseOutcome {
-    let (mechanism, circuit) = classify(model);
-    CaseOutcome {
-        name: case.name.into(),
-        about: case.about.into(),
-        mechanism,
-        circuit,
-        phi1_rest: equilibrium_phi1(model, &run.series.l2),
-        series: run.series.clone(),
-        scores: CaseScores::from(&run.summary),
-        first_mode: modes.damped.first().map(|m| FirstMode {
-            freq_hz: m.freq_hz,
-            damping_ratio: m.damping_ratio,
-        }),
-    }
-}
 
 /// One case run: its model, run and modal analysis.
 struct Done {

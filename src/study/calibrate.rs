@@ -802,7 +802,7 @@ impl<'a> Calibrator<'a> {
                 m.validate().map_err(|e| e.to_string())?;
                 let run = simulate(&m).map_err(|e| format!("{}: {e}", c.name))?;
                 let modes = modal_analysis(&m).map_err(|e| format!("{}: {e}", c.name))?;
-                Ok(crate::cli::paper::outcome(c, &m, &run, &modes))
+                Ok(crate::paper::outcome(c, &m, &run, &modes))
             })
             .collect()
     }
@@ -853,7 +853,7 @@ impl<'a> Calibrator<'a> {
                 at_paper: t.value_at(m.paper).flatten(),
                 uncontrolled: paper::find(
                     &outcomes,
-                    crate::cli::paper::classify(model).0,
+                    crate::paper::classify(model).0,
                     paper::Circuit::Resistor,
                 )
                 .and_then(|c| c.scores.decay_rate_energy),
