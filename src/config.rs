@@ -344,6 +344,24 @@ impl Model {
         from_table(table)
     }
 
+    /// This model with a model file's keys (a table nested by section) on top.
+    pub fn overlay(&self, file: toml::Table) -> Result<Model, ConfigError> {
+        let mut table = self.to_table();
+        for (section, value) in file {
+            match (table.get_mut(&section), value) {
+                (Some(toml::Value::Table(dst)), toml::Value::Table(src)) => {
+                    for (k, v) in src {
+                        dst.insert(k, v);
+                    }
+                }
+                (_, value) => {
+                    table.insert(section, value);
+                }
+            }
+        }
+        Model::from_table(table)
+    }
+
     /// This model as a TOML table (the layout of a model file).
     pub fn to_table(&self) -> toml::Table {
         match toml::Value::try_from(self) {

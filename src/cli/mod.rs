@@ -190,20 +190,8 @@ pub fn overlay_file(base: &Model, path: &Path) -> Result<Model> {
     let file: toml::Table = text
         .parse()
         .map_err(|e: toml::de::Error| ConfigError::Parse(format!("{}: {e}", path.display())))?;
-    let mut table = base.to_table();
-    for (section, value) in file {
-        match (table.get_mut(&section), value) {
-            (Some(toml::Value::Table(dst)), toml::Value::Table(src)) => {
-                for (k, v) in src {
-                    dst.insert(k, v);
-                }
-            }
-            (_, value) => {
-                table.insert(section, value);
-            }
-        }
-    }
-    Model::from_table(table).with_context(|| format!("in model file {}", path.display()))
+    base.overlay(file)
+        .with_context(|| format!("in model file {}", path.display()))
 }
 
 /// Run the command line.
