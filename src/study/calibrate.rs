@@ -173,32 +173,9 @@ impl CalibrationStudy {
                 ));
             }
         }
-        if self.variables.is_empty() {
-            return Err(bad(
-                "variable",
-                "none",
-                "a calibration needs at least one [[variable]]",
-            ));
-        }
+        super::spec::validate_variables(&self.variables, "calibration")?;
         for (i, v) in self.variables.iter().enumerate() {
             let k = format!("variable[{i}] ({})", v.key);
-            if !(v.min.is_finite() && v.max.is_finite() && v.min < v.max) {
-                return Err(bad(
-                    &format!("{k}.min/max"),
-                    format!("[{}, {}]", v.min, v.max),
-                    "must be finite with min < max",
-                ));
-            }
-            if v.log && v.min <= 0.0 {
-                return Err(bad(
-                    &format!("{k}.min"),
-                    v.min,
-                    "must be > 0 for a log-scaled variable",
-                ));
-            }
-            if self.variables[..i].iter().any(|w| w.key == v.key) {
-                return Err(bad(&k, &v.key, "appears twice"));
-            }
             if v.key == THRESHOLD_KEY {
                 return Err(bad(
                     &k,

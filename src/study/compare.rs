@@ -141,15 +141,7 @@ fn bad(key: &str, value: impl std::fmt::Display, allowed: impl Into<String>) -> 
 impl ComparisonSpec {
     /// Parse a comparison from TOML text.
     pub fn from_toml_str(text: &str) -> Result<ComparisonSpec, ConfigError> {
-        let table: toml::Table = text
-            .parse()
-            .map_err(|e: toml::de::Error| ConfigError::Parse(e.to_string()))?;
-        serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| {
-            let path = e.path().to_string();
-            let inner = e.into_inner().to_string();
-            let inner: Vec<&str> = inner.lines().filter(|l| !l.starts_with("in `")).collect();
-            ConfigError::Parse(format!("{path}: {}", inner.join(" ")))
-        })
+        crate::config::from_toml_str(text)
     }
 
     /// The study that evaluates (and, with `[reoptimise]`, re-optimises)

@@ -333,33 +333,7 @@ impl StudySpec {
         if self.study.budget < 1 {
             return Err(bad("study.budget", self.study.budget, "must be at least 1"));
         }
-        if self.variables.is_empty() {
-            return Err(bad(
-                "variable",
-                "none",
-                "a study needs at least one [[variable]]",
-            ));
-        }
-        for (i, v) in self.variables.iter().enumerate() {
-            let k = format!("variable[{i}] ({})", v.key);
-            if !(v.min.is_finite() && v.max.is_finite() && v.min < v.max) {
-                return Err(bad(
-                    &format!("{k}.min/max"),
-                    format!("[{}, {}]", v.min, v.max),
-                    "must be finite with min < max",
-                ));
-            }
-            if v.log && v.min <= 0.0 {
-                return Err(bad(
-                    &format!("{k}.min"),
-                    v.min,
-                    "must be > 0 for a log-scaled variable",
-                ));
-            }
-            if self.variables[..i].iter().any(|w| w.key == v.key) {
-                return Err(bad(&k, &v.key, "appears twice"));
-            }
-        }
+        validate_variables(&self.variables, "study")?;
         check_score("objective.score", &self.objective.score)?;
         let o = &self.objective;
         if !(o.quantile > 0.0 && o.quantile < 1.0) {
@@ -454,6 +428,39 @@ impl StudySpec {
         }
         Ok(model)
     }
+}
+
+/// Check a list of `[[variable]]`s: at least one, finite bounds with
+/// min < max, positive bounds on a log scale, no key twice.
+pub fn validate_variables(variables: &[Variable], what: &str) -> Result<(), ConfigError> {
+    if variables.is_empty() {
+        return Err(bad(
+            "variable",
+            "none",
+            format!("a {what} needs at least one [[variable]]"),
+        ));
+    }
+    for (i, v) in variables.iter().enumerate() {
+        let k = format!("variable[{i}] ({})", v.key);
+        if !(v.min.is_finite() && v.max.is_finite() && v.min < v.max) {
+            return Err(bad(
+                &format!("{k}.min/max"),
+                format!("[{}, {}]", v.min, v.max),
+                "must be finite with min < max",
+            ));
+        }
+        if v.log && v.min <= 0.0 {
+            return Err(bad(
+                &format!("{k}.min"),
+                v.min,
+                "must be > 0 for a log-scaled variable",
+            ));
+        }
+        if variables[..i].iter().any(|w| w.key == v.key) {
+            return Err(bad(&k, &v.key, "appears twice"));
+        }
+    }
+    Ok(())
 }
 
 /// Read and check a study file.

@@ -248,15 +248,7 @@ pub(crate) fn bad(
 
 /// Parse TOML text into a study type, naming the key of any error.
 pub(crate) fn parse_toml<T: serde::de::DeserializeOwned>(text: &str) -> Result<T, ConfigError> {
-    let table: toml::Table = text
-        .parse()
-        .map_err(|e: toml::de::Error| ConfigError::Parse(e.to_string()))?;
-    serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| {
-        let path = e.path().to_string();
-        let inner = e.into_inner().to_string();
-        let inner: Vec<&str> = inner.lines().filter(|l| !l.starts_with("in `")).collect();
-        ConfigError::Parse(format!("{path}: {}", inner.join(" ")))
-    })
+    crate::config::from_toml_str(text)
 }
 
 impl Tuning {
