@@ -40,7 +40,7 @@
 use super::evaluate::{Evaluation, Evaluator};
 use super::journal::{hash, Journal};
 use super::optimise::UnitCost;
-use super::spec::{Base, EvaluationSettings, Method, Optimiser, StudyInfo, StudySpec, Variable};
+use super::spec::{Base, EvaluationSettings, Optimiser, StudyInfo, StudySpec, Variable};
 use super::thresholds::{
     bad, check_key, distance_to_optimal, inner_spec, mechanism_models, parse_toml, tune,
     MechanismEntry, Pick, Picked, Plateau, Point, Tuning, THRESHOLD_KEY,
@@ -189,34 +189,7 @@ impl CalibrationStudy {
                 }
             }
         }
-        let op = &self.optimiser;
-        if matches!(op.method, Method::Brent | Method::GoldenSection) && self.variables.len() != 1 {
-            return Err(bad(
-                "optimiser.method",
-                format!("{:?}", op.method),
-                format!(
-                    "is for one variable; this study has {}",
-                    self.variables.len()
-                ),
-            ));
-        }
-        if op.particles < 2 {
-            return Err(bad(
-                "optimiser.particles",
-                op.particles,
-                "must be at least 2",
-            ));
-        }
-        if op.starts < 1 {
-            return Err(bad("optimiser.starts", op.starts, "must be at least 1"));
-        }
-        if !(op.tolerance > 0.0 && op.tolerance < 0.5) {
-            return Err(bad(
-                "optimiser.tolerance",
-                op.tolerance,
-                "must be in (0, 0.5)",
-            ));
-        }
+        self.optimiser.validate(self.variables.len())?;
         let mt = &self.matching;
         if !(mt.tolerance > 0.0 && mt.tolerance.is_finite()) {
             return Err(bad("match.tolerance", mt.tolerance, "must be > 0 rad"));

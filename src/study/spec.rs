@@ -213,6 +213,37 @@ impl Default for Optimiser {
     }
 }
 
+impl Optimiser {
+    /// Check the settings for a search over `dims` variables.
+    pub fn validate(&self, dims: usize) -> Result<(), ConfigError> {
+        if matches!(self.method, Method::Brent | Method::GoldenSection) && dims != 1 {
+            return Err(bad(
+                "optimiser.method",
+                format!("{:?}", self.method),
+                format!("is for one variable; this study has {dims}"),
+            ));
+        }
+        if self.particles < 2 {
+            return Err(bad(
+                "optimiser.particles",
+                self.particles,
+                "must be at least 2",
+            ));
+        }
+        if self.starts < 1 {
+            return Err(bad("optimiser.starts", self.starts, "must be at least 1"));
+        }
+        if !(self.tolerance > 0.0 && self.tolerance < 0.5) {
+            return Err(bad(
+                "optimiser.tolerance",
+                self.tolerance,
+                "must be in (0, 0.5)",
+            ));
+        }
+        Ok(())
+    }
+}
+
 /// `[evaluation]`: limits and the infeasibility rule.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -362,35 +393,7 @@ impl StudySpec {
                 ));
             }
         }
-        let op = &self.optimiser;
-        let one_d = matches!(op.method, Method::Brent | Method::GoldenSection);
-        if one_d && self.variables.len() != 1 {
-            return Err(bad(
-                "optimiser.method",
-                format!("{:?}", op.method),
-                format!(
-                    "is for one variable; this study has {}",
-                    self.variables.len()
-                ),
-            ));
-        }
-        if op.particles < 2 {
-            return Err(bad(
-                "optimiser.particles",
-                op.particles,
-                "must be at least 2",
-            ));
-        }
-        if op.starts < 1 {
-            return Err(bad("optimiser.starts", op.starts, "must be at least 1"));
-        }
-        if !(op.tolerance > 0.0 && op.tolerance < 0.5) {
-            return Err(bad(
-                "optimiser.tolerance",
-                op.tolerance,
-                "must be in (0, 0.5)",
-            ));
-        }
+        self.optimiser.validate(self.variables.len())?;
         if !(self.evaluation.wall_limit_s > 0.0) {
             return Err(bad(
                 "evaluation.wall_limit_s",
