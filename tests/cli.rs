@@ -1,26 +1,8 @@
 //! The command line end to end: outputs other tools read, and clear errors
 //! (never a panic) for bad input.
 
-use std::path::PathBuf;
-use std::process::Command;
-
-fn vamp(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_vamp"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("vamp-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
-}
+mod common;
+use common::{tmp, vamp};
 
 #[test]
 fn simulate_writes_the_documented_files() {

@@ -7,6 +7,9 @@ use std::process::Command;
 use vamp::study::optimise::{minimise, UnitCost};
 use vamp::study::spec::{Method, Optimiser};
 
+mod common;
+use common::{tmp, vamp};
+
 struct Quadratic {
     centre: Vec<f64>,
 }
@@ -80,25 +83,6 @@ fn every_optimiser_finds_a_bounded_optimum() {
         let (x, _) = best_point(m, vec![-0.2], 100);
         assert!(x[0] < 1e-3, "{m:?} at the lower bound: {x:?}");
     }
-}
-
-fn vamp(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_vamp"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("vamp-opt-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
 }
 
 const SMALL: &str = r#"

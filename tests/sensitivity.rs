@@ -5,11 +5,13 @@
 
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 use vamp::study::sensitivity::local::{self, Outcome, Stencil};
 use vamp::study::sensitivity::{morris, oat, sobol, Scalar};
 use vamp::study::sensitivity::{LocalSettings, MorrisSettings, OatSettings, SobolSettings};
 use vamp::study::spec::Variable;
+
+mod common;
+use common::{tmp, vamp};
 
 const A: f64 = 7.0;
 const B: f64 = 0.1;
@@ -402,25 +404,6 @@ fn oat_sweeps_include_the_base_and_count_failures() {
     let i = &r.indices[1][0];
     assert!((i.swing.unwrap() - 1.7 * (10.0 - 0.1)).abs() < 1e-9);
     assert!((i.relative_swing.unwrap() - 9.9).abs() < 1e-9);
-}
-
-fn vamp(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_vamp"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("vamp-sens-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
 }
 
 /// A tiny study: 2 s runs, two variables, a few evaluations per method.

@@ -3,13 +3,14 @@
 //! end to end on short runs (with resume and thread-count independence),
 //! and bad study files.
 
-use std::path::PathBuf;
-use std::process::Command;
 use std::sync::Mutex;
 use vamp::study::spec::Method;
 use vamp::study::thresholds::{
     best, distance_to_optimal, plateau, tune, Point, ThresholdObjective, Tuning,
 };
+
+mod common;
+use common::{tmp, vamp};
 
 fn pts(v: &[(f64, Option<f64>)]) -> Vec<Point> {
     v.iter()
@@ -175,25 +176,6 @@ fn no_feasible_threshold_is_reported_not_hidden() {
     assert!(t.plateau.is_none() && t.optimum().is_none());
     assert_eq!(t.samples.len(), 5);
     assert!(t.stopped.contains("no feasible"));
-}
-
-fn vamp(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_vamp"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("vamp-thresholds-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
 }
 
 const TINY_THRESHOLDS: &str = r#"
