@@ -17,7 +17,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     let s = &run.summary;
     println!(
-        "{name}: status {:?}, decay_rate_energy {:?} 1/s, settling_time {:.3} s, min_reach_margin {:.5} m, {} steps, {:.2} ms",
+        "{name}: status {:?}, decay_rate_energy {:?} 1/s, settling_time {:?} s, min_reach_margin {:.5} m, {} steps, {:.2} ms",
         s.status,
         s.decay_rate_energy,
         s.settling_time,

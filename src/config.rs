@@ -104,10 +104,22 @@ pub enum Elbow {
     Left,
 }
 
-/// `mechanism.*`: the two-arm dyad between the ground and the beam.
+/// Which transmission drives the generator (MODEL.md section 11).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum MechanismKind {
+    /// The two-arm linkage near its singular position (sections 3-5).
+    Dyad,
+    /// A transmission of constant ratio: gearbox, belt or ball screw.
+    Gear,
+}
+
+/// `mechanism.*`: the transmission between the beam and the generator:
+/// the two-arm dyad (default) or a constant-ratio gear, and joint friction.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct MechanismConfig {
+    pub kind: MechanismKind,
     pub attach_node: usize,
     /// m
     pub pivot_height: f64,
@@ -124,6 +136,16 @@ pub struct MechanismConfig {
     /// m from each arm's proximal joint
     pub com: [f64; 2],
     pub elbow: Elbow,
+    /// Coulomb torque at joints 1 and 2, N m.
+    pub friction_coulomb: [f64; 2],
+    /// Viscous coefficient at joints 1 and 2, N m s/rad.
+    pub friction_viscous: [f64; 2],
+    /// omega_eps of the regularised Coulomb law `tanh(omega / omega_eps)`, rad/s.
+    pub friction_smoothing: f64,
+    /// Gear ratio G, rad/m: the generator shaft turns at G w_a.
+    pub gear_ratio: f64,
+    /// Inertia of the transmission on the generator shaft, kg m^2.
+    pub gear_inertia: f64,
 }
 
 impl Default for MechanismConfig {
@@ -138,6 +160,12 @@ impl Default for MechanismConfig {
             inertia: [0.05, 0.05],
             com: [0.10, 0.10],
             elbow: Elbow::Right,
+            kind: MechanismKind::Dyad,
+            friction_coulomb: [0.0, 0.0],
+            friction_viscous: [0.0, 0.0],
+            friction_smoothing: 0.01,
+            gear_ratio: 7.5769,
+            gear_inertia: 0.0,
         }
     }
 }
@@ -189,6 +217,53 @@ impl<'de> Deserialize<'de> for Resistance {
     }
 }
 
+/// A capacitor in series with the resistor: none, or a capacitance in farad.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Capacitance {
+    None,
+    Farad(f64),
+}
+
+impl Serialize for Capacitance {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            Capacitance::Farad(c) => s.serialize_f64(*c),
+            Capacitance::None => s.serialize_str("none"),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for Capacitance {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl serde::de::Visitor<'_> for V {
+            type Value = Capacitance;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a capacitance in farad (a number) or \"none\"")
+            }
+            fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<Capacitance, E> {
+                Ok(Capacitance::Farad(v))
+            }
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<Capacitance, E> {
+                Ok(Capacitance::Farad(v as f64))
+            }
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<Capacitance, E> {
+                Ok(Capacitance::Farad(v as f64))
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<Capacitance, E> {
+                if v == "none" {
+                    Ok(Capacitance::None)
+                } else {
+                    Err(E::custom(format!(
+                        "`{v}` is not a capacitance: give a number in farad or \"none\""
+                    )))
+                }
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
 /// `generator.*`: the DC generator on one dyad joint and its circuit.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -205,6 +280,8 @@ pub struct GeneratorConfig {
     pub resistance: Resistance,
     /// kg m^2
     pub rotor_inertia: f64,
+    /// F, in series with the resistor, or "none"
+    pub capacitance: Capacitance,
 }
 
 impl Default for GeneratorConfig {
@@ -216,6 +293,7 @@ impl Default for GeneratorConfig {
             inductance: 0.01,
             resistance: Resistance::Ohm(10.0),
             rotor_inertia: 0.0,
+            capacitance: Capacitance::None,
         }
     }
 }
@@ -276,6 +354,41 @@ impl Default for InitialConfig {
     }
 }
 
+/// Which external force acts on the beam.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ExcitationKind {
+    None,
+    Harmonic,
+}
+
+/// `excitation.*`: a harmonic transverse force `F sin(2 pi f t)` at one node (MODEL.md section 10).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ExcitationConfig {
+    pub kind: ExcitationKind,
+    /// Beam node of the force (its w must be free).
+    pub node: usize,
+    /// N
+    pub amplitude: f64,
+    /// Hz
+    pub frequency: f64,
+    /// s at the end of the run over which the steady amplitude is measured
+    pub steady_window: f64,
+}
+
+impl Default for ExcitationConfig {
+    fn default() -> Self {
+        ExcitationConfig {
+            kind: ExcitationKind::None,
+            node: 6,
+            amplitude: 0.0,
+            frequency: 2.5,
+            steady_window: 2.0,
+        }
+    }
+}
+
 /// `simulation.*`: the run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -329,6 +442,7 @@ pub struct Model {
     pub generator: GeneratorConfig,
     pub controller: ControllerConfig,
     pub initial: InitialConfig,
+    pub excitation: ExcitationConfig,
     pub simulation: SimulationConfig,
     pub solver: SolverConfig,
 }
@@ -384,6 +498,11 @@ impl Model {
         Model::from_table(table)
     }
 
+    /// Whether the transmission is the constant-ratio gear.
+    pub fn is_gear(&self) -> bool {
+        self.mechanism.kind == MechanismKind::Gear
+    }
+
     /// The open-circuit flag and the finite resistance, if any.
     pub fn external_resistance(&self) -> Option<f64> {
         match self.generator.resistance {
@@ -433,7 +552,24 @@ impl Model {
             nonneg(&format!("mechanism.mass[{i}]"), m.mass[i], "kg")?;
             nonneg(&format!("mechanism.inertia[{i}]"), m.inertia[i], "kg m^2")?;
             finite(&format!("mechanism.com[{i}]"), m.com[i])?;
+            nonneg(
+                &format!("mechanism.friction_coulomb[{i}]"),
+                m.friction_coulomb[i],
+                "N m",
+            )?;
+            nonneg(
+                &format!("mechanism.friction_viscous[{i}]"),
+                m.friction_viscous[i],
+                "N m s/rad",
+            )?;
         }
+        positive(
+            "mechanism.friction_smoothing",
+            m.friction_smoothing,
+            "rad/s",
+        )?;
+        positive("mechanism.gear_ratio", m.gear_ratio, "rad/m")?;
+        nonneg("mechanism.gear_inertia", m.gear_inertia, "kg m^2")?;
         let g = &self.generator;
         if g.joint != 1 && g.joint != 2 {
             return Err(ConfigError::range(
@@ -466,7 +602,23 @@ impl Model {
                 ));
             }
         }
+        if let Capacitance::Farad(cap) = g.capacitance {
+            if !(cap.is_finite() && cap > 0.0) {
+                return Err(ConfigError::range(
+                    "generator.capacitance",
+                    cap,
+                    "must be a finite capacitance > 0 F, or \"none\" for no capacitor",
+                ));
+            }
+        }
         let c = &self.controller;
+        if m.kind == MechanismKind::Gear && c.kind == ControllerKind::RangeThreshold {
+            return Err(ConfigError::range(
+                "controller.kind",
+                "\"range-threshold\"",
+                "must be \"none\" with mechanism.kind = \"gear\": a constant-ratio transmission has no arm to shorten",
+            ));
+        }
         if c.kind == ControllerKind::RangeThreshold {
             positive("controller.threshold", c.threshold, "rad")?;
             positive("controller.step", c.step, "m")?;
@@ -498,14 +650,25 @@ impl Model {
             nodes,
             w_fixed(i.force_node),
         )?;
-        if !(i.w_attach.is_finite() && i.w_attach != 0.0) {
-            return Err(ConfigError::range(
-                "initial.w_attach",
-                i.w_attach,
-                "must be a finite, non-zero displacement in m",
-            ));
-        }
+        finite("initial.w_attach", i.w_attach)?;
         let s = &self.simulation;
+        let e = &self.excitation;
+        if e.kind == ExcitationKind::Harmonic {
+            node_ok("excitation.node", e.node, nodes, w_fixed(e.node))?;
+            finite("excitation.amplitude", e.amplitude)?;
+            positive("excitation.frequency", e.frequency, "Hz")?;
+            positive("excitation.steady_window", e.steady_window, "s")?;
+            if e.steady_window > s.duration {
+                return Err(ConfigError::range(
+                    "excitation.steady_window",
+                    e.steady_window,
+                    format!(
+                        "must not be longer than the run, simulation.duration = {} s",
+                        s.duration
+                    ),
+                ));
+            }
+        }
         positive("simulation.duration", s.duration, "s")?;
         positive("simulation.output_step", s.output_step, "s")?;
         if s.output_step > s.duration {

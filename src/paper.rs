@@ -127,7 +127,7 @@ impl From<&Summary> for CaseScores {
             limit_time: s.limit_time,
             decay_rate_energy: s.decay_rate_energy,
             decay_rate_envelope: s.decay_rate_envelope,
-            settling_time: s.settling_time,
+            settling_time: s.settling_time.unwrap_or(s.end_time),
             min_reach_margin: s.min_reach_margin,
             final_l2: s.final_l2,
             initial_energy_j: s.initial_energy_j,

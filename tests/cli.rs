@@ -166,8 +166,98 @@ fn bad_input_gets_a_clear_error_and_no_panic() {
             &["controller.l2_min", "0.3"],
         ),
         (
-            &["--set", "initial.w_attach=0"],
-            &["initial.w_attach", "non-zero"],
+            &["--set", "initial.w_attach=inf"],
+            &["initial.w_attach", "finite"],
+        ),
+        (
+            &["--set", "generator.capacitance=0"],
+            &["generator.capacitance", "> 0 F"],
+        ),
+        (
+            &["--set", "generator.capacitance=-1e-3"],
+            &["generator.capacitance", "> 0 F"],
+        ),
+        (
+            &["--set", "generator.capacitance=big"],
+            &["generator.capacitance", "none"],
+        ),
+        (
+            &["--set", "mechanism.friction_smoothing=0"],
+            &["mechanism.friction_smoothing", "> 0"],
+        ),
+        (
+            &["--set", "mechanism.friction_coulomb=[-0.1,0]"],
+            &["mechanism.friction_coulomb[0]", ">= 0"],
+        ),
+        (
+            &["--set", "mechanism.friction_viscous=[0,-1]"],
+            &["mechanism.friction_viscous[1]", ">= 0"],
+        ),
+        (
+            &[
+                "--set",
+                "excitation.kind=harmonic",
+                "--set",
+                "excitation.node=1",
+            ],
+            &["excitation.node", "support"],
+        ),
+        (
+            &[
+                "--set",
+                "excitation.kind=harmonic",
+                "--set",
+                "excitation.frequency=-2",
+            ],
+            &["excitation.frequency", "> 0 Hz"],
+        ),
+        (
+            &[
+                "--set",
+                "excitation.kind=harmonic",
+                "--set",
+                "excitation.steady_window=-1",
+            ],
+            &["excitation.steady_window", "> 0 s"],
+        ),
+        (
+            &[
+                "--set",
+                "excitation.kind=harmonic",
+                "--set",
+                "excitation.steady_window=20",
+            ],
+            &["excitation.steady_window", "longer than the run"],
+        ),
+        (
+            &["--set", "excitation.kind=periodic"],
+            &["excitation.kind", "harmonic"],
+        ),
+        (
+            &[
+                "--set",
+                "mechanism.kind=gear",
+                "--set",
+                "mechanism.gear_ratio=0",
+            ],
+            &["mechanism.gear_ratio", "> 0"],
+        ),
+        (
+            &["--set", "mechanism.gear_ratio=-3"],
+            &["mechanism.gear_ratio", "> 0"],
+        ),
+        (
+            &["--set", "mechanism.gear_inertia=-1"],
+            &["mechanism.gear_inertia", ">= 0"],
+        ),
+        (
+            &[
+                "--case",
+                "inertia-free-control",
+                "--set",
+                "mechanism.kind=gear",
+            ],
+            &["controller.kind", "gear"],
         ),
         (
             &["--set", "simulation.output_step=20"],

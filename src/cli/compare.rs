@@ -508,7 +508,7 @@ fn write_table_csv(
             o.status.clone(),
             f(s.and_then(|s| s.decay_rate_energy)),
             f(s.and_then(|s| s.decay_rate_envelope)),
-            f(s.map(|s| s.settling_time)),
+            f(s.and_then(|s| s.settling_time)),
             f(s.map(|s| s.min_reach_margin)),
             f(s.map(|s| s.peak_current_a)),
             f(o.first_mode.map(|m| m.freq_hz)),

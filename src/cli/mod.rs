@@ -203,13 +203,13 @@ pub fn run(cli: Cli) -> Result<()> {
             output::write_run(&out, &m, &run)?;
             let s = &run.summary;
             eprintln!(
-                "{}: status {}{}, decay rate {} 1/s (energy), {} 1/s (envelope), settling {:.3} s, {} steps in {:.1} ms",
+                "{}: status {}{}, decay rate {} 1/s (energy), {} 1/s (envelope), settling {} s, {} steps in {:.1} ms",
                 out.display(),
                 serde_json::to_string(&s.status)?.trim_matches('"'),
                 s.limit_time.map(|t| format!(" at t = {t:.4} s")).unwrap_or_default(),
                 output::opt(s.decay_rate_energy),
                 output::opt(s.decay_rate_envelope),
-                s.settling_time,
+                output::opt(s.settling_time),
                 s.steps,
                 s.wall_time_s * 1e3
             );

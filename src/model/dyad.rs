@@ -79,6 +79,19 @@ pub struct Rates {
     jac: [V2; 2],
 }
 
+impl Rates {
+    /// The rates of a constant-ratio transmission: `phi1 = ratio w_a`,
+    /// no second joint, no velocity-dependent acceleration.
+    pub fn constant_ratio(ratio: f64, w_dot: f64) -> Rates {
+        Rates {
+            phi_dot: [ratio * w_dot, 0.0],
+            g: [ratio, 0.0],
+            gamma: [0.0, 0.0],
+            jac: [[0.0; 2]; 2],
+        }
+    }
+}
+
 impl Dyad {
     /// The dyad of a configuration, with the pivot placed relative to the attachment node at `x_a`.
     pub fn new(m: &MechanismConfig, x_a: f64) -> Dyad {

@@ -1,5 +1,6 @@
-//! The physical parts of the model, each free of I/O: the beam, the dyad and the generator.
+//! The physical parts of the model, each free of I/O: the beam, the dyad or gear, and the generator.
 
 pub mod beam;
 pub mod dyad;
 pub mod generator;
+pub mod mechanism;

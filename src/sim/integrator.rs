@@ -31,6 +31,11 @@ pub trait StiffSystem {
     fn solve(&self, x: &mut [f64]);
     /// Absolute error scale of each state (the local error allowed per step).
     fn error_scale(&self) -> &[f64];
+    /// How many states the RMS error norm averages over: states that are
+    /// identically zero (an unused quadrature) may be left out of the count.
+    fn error_states(&self) -> usize {
+        self.len()
+    }
 }
 
 /// RODAS coefficients (Hairer & Wanner, rodas.f, METH = 1).
@@ -183,7 +188,7 @@ impl Rodas {
             axpy(H2[j], &self.k[j], d2);
             axpy(H3[j], &self.k[j], d3);
         }
-        let err = (err / n as f64).sqrt();
+        let err = (err / sys.error_states() as f64).sqrt();
         if err.is_finite() && self.y1.iter().all(|v| v.is_finite()) {
             Ok(err)
         } else {

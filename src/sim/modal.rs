@@ -1,5 +1,7 @@
 //! Linear modal analysis about the rest state (MODEL.md section 7): the bare
-//! beam, the coupled undamped model and the coupled damped model.
+//! beam, the coupled undamped model and the coupled damped model. Friction
+//! enters as its slope at rest (viscous `c_i + tau_c,i / omega_eps`), the
+//! capacitor as the state `q_c`; the harmonic force does not enter.
 
 use super::run::{assemble, SimError};
 use crate::config::Model;
@@ -57,14 +59,16 @@ pub fn modal_analysis(model: &Model) -> Result<ModalReport, SimError> {
     let n = sys.layout.n;
     let rest = vec![0.0; sys.layout.len];
     let arm = sys.controller.arm(0.0);
-    let pr = sys.probe(&rest);
+    let pr = sys.probe(0.0, &rest);
     let it = sys.interact(&pr, &arm).map_err(|_| {
         SimError::Setup(format!(
             "the arms cannot reach the rest position w_a = 0 (|P - O| = {:.6} m)",
-            sys.dyad.reach([sys.x_a, 0.0])
+            sys.transmission.reach([sys.x_a, 0.0])
         ))
     })?;
-    let rates = sys.dyad.rates(&it.pose, 1.0, 0.0, 0.0);
+    let rates =
+        sys.transmission
+            .rates(&it.placement, 1.0, &crate::control::ArmState::fixed(arm.l2));
     // undamped: (I + m u u^T) eta'' + Omega^2 eta = 0 in the bare modes
     let m0 = it.added_mass;
     let mc = DMatrix::from_fn(n, n, |i, j| {

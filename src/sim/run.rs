@@ -1,17 +1,17 @@
 //! One run of the model: set-up from the configuration, adaptive RODAS
 //! steps, event location (joint-1 extrema, the hard limit), the uniform
-//! output grid, the energy audit and the scores.
+//! output grid, the energy audit, the scores and the rating scores.
 //!
 //! The seam that everything else calls is [`simulate`].
 
 use super::integrator::{dense_value, Rodas, StiffSystem};
-use super::scores::{score, Scores};
-use super::system::{Coupled, Probe};
-use crate::config::{ConfigError, Model};
-use crate::control::{self, ArmState, Extremum};
+use super::scores::{score, steady_amplitude, Scores};
+use super::system::{Coupled, Forcing, Probe, QUADRATURES};
+use crate::config::{ConfigError, ExcitationKind, Model};
+use crate::control::{self, Extremum};
 use crate::model::beam::{Beam, BeamError};
-use crate::model::dyad::Dyad;
 use crate::model::generator::{Circuit, Generator};
+use crate::model::mechanism::{Friction, Look, Transmission};
 use serde::Serialize;
 use std::time::Instant;
 
@@ -110,13 +110,15 @@ pub struct Summary {
     pub decay_rate_energy: Option<f64>,
     /// 1/s (null if fewer than two peaks in the window)
     pub decay_rate_envelope: Option<f64>,
-    /// s
-    pub settling_time: f64,
-    /// Least reach margin over the whole run, m.
+    /// s (null when the beam starts at rest)
+    pub settling_time: Option<f64>,
+    /// Least reach margin over the whole run, m (null for the gear, which has no limit).
+    #[serde(serialize_with = "finite_or_null")]
     pub min_reach_margin: f64,
     /// Arm-2 length at the end, m.
     pub final_l2: f64,
-    /// Largest |E(0) - E(t) - D_s - D_j + W_a| over the output grid, as a fraction of E(0).
+    /// Largest |E(0) - E(t) - D_s - D_j - D_f + W_a + W_f| over the output
+    /// grid, as a fraction of E(0) (of max |W_f| + max E when E(0) = 0).
     pub energy_audit_residual: f64,
     /// Initial total energy E(0), J.
     pub initial_energy_j: f64,
@@ -126,8 +128,22 @@ pub struct Summary {
     pub joule_loss_j: f64,
     /// Actuator work W_a at the end, J.
     pub actuator_work_j: f64,
+    /// Friction loss D_f at the end, J.
+    pub friction_loss_j: f64,
+    /// Work of the harmonic force W_f at the end, J.
+    pub excitation_work_j: f64,
     /// Largest |I| on the output grid, A.
     pub peak_current_a: f64,
+    /// sqrt(mean I^2) over the output grid, A.
+    pub rms_current_a: f64,
+    /// Largest |k_phi omega_g I| on the output grid, W.
+    pub peak_generator_power_w: f64,
+    /// Largest |omega_g| of the generator's joint on the output grid, rad/s.
+    pub peak_joint_speed_rad_s: f64,
+    /// Largest |P_a| of the arm-length drive on the output grid, W.
+    pub peak_actuator_power_w: f64,
+    /// Half the peak-to-peak of w_a over the last excitation.steady_window of the run, m.
+    pub steady_amplitude_m: f64,
     /// Total shortening of arm 2, m.
     pub l2_travel_m: f64,
     /// Start times of the arm-length ramps, s.
@@ -148,6 +164,15 @@ pub struct Summary {
     pub wall_time_s: f64,
 }
 
+/// Infinite values (the gear's reach margin) are written as JSON null.
+fn finite_or_null<S: serde::Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
+    if v.is_finite() {
+        s.serialize_f64(*v)
+    } else {
+        s.serialize_none()
+    }
+}
+
 /// A finished run.
 #[derive(Debug, Clone)]
 pub struct Run {
@@ -162,7 +187,7 @@ pub struct RunOptions {
     pub wall_limit_s: Option<f64>,
 }
 
-/// The assembled model: beam, dyad, generator and the initial state.
+/// The assembled model: beam, transmission, generator and the initial state.
 pub struct Assembly {
     pub beam: Beam,
     pub system: Coupled,
@@ -170,6 +195,9 @@ pub struct Assembly {
     pub y0: Vec<f64>,
     /// Initial beam energy, J.
     pub e0: f64,
+    /// The energy scale of the run: E_b(0), or for a run from rest the
+    /// static strain energy of the force amplitude at its node, J.
+    pub energy_scale: f64,
     /// Initial joint-1 angle, rad.
     pub phi1_0: f64,
 }
@@ -200,6 +228,23 @@ pub fn assemble(model: &Model) -> Result<Assembly, SimError> {
         )));
     }
     let force = model.initial.w_attach / w_unit;
+    let forcing = match model.excitation.kind {
+        ExcitationKind::None => None,
+        ExcitationKind::Harmonic => {
+            let e = &model.excitation;
+            let c = beam.coordinate(e.node, false).ok_or_else(|| {
+                SimError::Setup(format!("excitation.node = {} has no free w", e.node))
+            })?;
+            let ue: Vec<f64> = (0..n).map(|k| beam.shapes[(c, k)]).collect();
+            let s_ue = u.iter().zip(&ue).map(|(a, b)| a * b).sum();
+            Some(Forcing {
+                amplitude: e.amplitude,
+                omega: 2.0 * std::f64::consts::PI * e.frequency,
+                ue,
+                s_ue,
+            })
+        }
+    };
     let g = model.simulation.gravity;
     let fg: Vec<f64> = if g != 0.0 {
         let load = beam.weight_load(&model.beam, g);
@@ -208,10 +253,10 @@ pub fn assemble(model: &Model) -> Result<Assembly, SimError> {
         vec![0.0; n]
     };
     let x_a = beam.node_x[m.attach_node - 1];
-    let dyad = Dyad::new(m, x_a);
+    let transmission = Transmission::new(m, x_a);
     let w0 = model.initial.w_attach;
-    let pose = dyad.pose([x_a, w0], m.l2).map_err(|_| {
-        let r = dyad.reach([x_a, w0]);
+    let placement = transmission.place([x_a, w0], m.l2).map_err(|_| {
+        let r = transmission.reach([x_a, w0]);
         SimError::Setup(format!(
             "the arms cannot reach the initial position: |P - O| = {r:.6} m at initial.w_attach = {w0} m, \
              but mechanism.l1 = {} m and mechanism.l2 = {} m reach only [{:.6}, {:.6}] m",
@@ -221,7 +266,7 @@ pub fn assemble(model: &Model) -> Result<Assembly, SimError> {
             m.l1 + m.l2
         ))
     })?;
-    let mu0 = dyad.margin(pose.reach, m.l2);
+    let mu0 = transmission.margin(placement.reach, m.l2);
     if mu0 <= model.simulation.limit_tolerance {
         return Err(SimError::Setup(format!(
             "the initial reach margin {mu0:.3e} m is already at the hard limit \
@@ -229,15 +274,26 @@ pub fn assemble(model: &Model) -> Result<Assembly, SimError> {
             model.simulation.limit_tolerance
         )));
     }
-    let generator = Generator::new(&model.generator);
-    let controller = control::from_model(model, pose.phi1());
+    let mut generator = Generator::new(&model.generator);
+    if model.is_gear() {
+        generator = generator.on_shaft();
+    }
+    let phi1_0 = placement.phi[0];
+    let controller = control::from_model(model, phi1_0);
+    let static_energy = forcing.as_ref().map_or(0.0, |f| {
+        (0..n)
+            .map(|k| 0.5 * (f.amplitude * f.ue[k] / beam.omega[k]).powi(2))
+            .sum()
+    });
     let system = Coupled::new(
         &beam.omega,
         beam.modal_damping(),
         u,
         fg,
-        dyad,
+        transmission,
         generator,
+        Friction::new(m),
+        forcing,
         x_a,
         g,
         controller,
@@ -247,12 +303,14 @@ pub fn assemble(model: &Model) -> Result<Assembly, SimError> {
         y0[k] = force * unit[k];
     }
     let e0 = system.beam_energy(&y0);
+    let energy_scale = if e0 > 0.0 { e0 } else { static_energy };
     Ok(Assembly {
         beam,
         system,
         y0,
         e0,
-        phi1_0: pose.phi1(),
+        energy_scale,
+        phi1_0,
     })
 }
 
@@ -269,13 +327,20 @@ pub fn simulate_with(model: &Model, opts: RunOptions) -> Result<Run, SimError> {
         mut system,
         y0,
         e0,
+        energy_scale,
         ..
     } = assemble(model)?;
     let layout = system.layout;
     let n = layout.n;
-    // error allowance: an energy scale for every state
+    // error allowance: an energy scale for every state (a run that never
+    // moves has none; any positive scale serves it)
     let tol = model.solver.tolerance;
-    let amp = (2.0 * e0).sqrt();
+    let e_ref = if energy_scale > 0.0 {
+        energy_scale
+    } else {
+        1.0e-30
+    };
+    let amp = (2.0 * e_ref).sqrt();
     let omega1 = beam.omega[0];
     let gen = system.generator;
     let mut scale = vec![0.0; layout.len];
@@ -286,10 +351,14 @@ pub fn simulate_with(model: &Model, opts: RunOptions) -> Result<Run, SimError> {
     if let Some(ic) = layout.current {
         // the current whose Joule loss over one period equals E(0)
         let period = 2.0 * std::f64::consts::PI / omega1;
-        scale[ic] = tol * (e0 / (gen.r_total * period)).sqrt();
+        scale[ic] = tol * (e_ref / (gen.r_total * period)).sqrt();
     }
-    for q in 0..3 {
-        scale[layout.audit + q] = tol * e0;
+    if let (Some(iq), Some(c)) = (layout.charge, gen.capacitance) {
+        // the charge whose capacitor energy equals E(0)
+        scale[iq] = tol * (2.0 * c * e_ref).sqrt();
+    }
+    for q in 0..QUADRATURES {
+        scale[layout.audit + q] = tol * e_ref;
     }
     system.set_error_scale(scale);
 
@@ -299,6 +368,13 @@ pub fn simulate_with(model: &Model, opts: RunOptions) -> Result<Run, SimError> {
     let sc: Scores = score(&series.t, &series.w_attach, &series.beam_energy);
     let a = layout.audit;
     let final_l2 = drv.system.controller.arm(drv.t).l2;
+    let audit_scale = if drv.total0 > 0.0 {
+        drv.total0
+    } else {
+        drv.max_work + drv.max_energy
+    };
+    let rows = series.len().max(1) as f64;
+    let window = model.excitation.steady_window;
     let summary = Summary {
         status: drv.status,
         limit_time: drv.limit_time,
@@ -308,12 +384,23 @@ pub fn simulate_with(model: &Model, opts: RunOptions) -> Result<Run, SimError> {
         settling_time: sc.settling_time,
         min_reach_margin: drv.min_margin,
         final_l2,
-        energy_audit_residual: drv.audit_max / drv.total0,
+        energy_audit_residual: if audit_scale > 0.0 {
+            drv.audit_max / audit_scale
+        } else {
+            0.0
+        },
         initial_energy_j: drv.total0,
         structural_loss_j: drv.y[a],
         joule_loss_j: drv.y[a + 1],
         actuator_work_j: drv.y[a + 2],
+        friction_loss_j: drv.y[a + 3],
+        excitation_work_j: drv.y[a + 4],
         peak_current_a: drv.peak_current,
+        rms_current_a: (drv.sum_current2 / rows).sqrt(),
+        peak_generator_power_w: drv.peak_generator_power,
+        peak_joint_speed_rad_s: drv.peak_joint_speed,
+        peak_actuator_power_w: drv.peak_actuator_power,
+        steady_amplitude_m: steady_amplitude(&series.t, &series.w_attach, window),
         l2_travel_m: model.mechanism.l2 - final_l2,
         ramp_starts: drv.system.controller.ramp_starts().to_vec(),
         fit_window_end: sc.window_end,
@@ -342,19 +429,19 @@ impl Dense4 {
     }
 }
 
-/// Kinematic quantities at one instant, from the functionals alone.
+/// What the output grid records of one state.
 #[derive(Debug, Clone, Copy)]
-struct Look {
-    /// reach margin, m (negative when the pose does not exist)
-    margin: f64,
-    /// d margin / dt, m/s
-    margin_rate: f64,
-    /// |P - O|, m
-    reach: f64,
-    phi1: f64,
-    phi1_dot: f64,
-    /// w_a', m/s
-    wd: f64,
+struct Recorded {
+    /// Total energy E, J.
+    total: f64,
+    /// A
+    current: f64,
+    /// rad/s
+    generator_speed: f64,
+    /// Beam energy E_b, J.
+    beam: f64,
+    /// rad
+    phi: [f64; 2],
 }
 
 /// The stepping loop's state.
@@ -380,6 +467,14 @@ struct Driver {
     audit_max: f64,
     total0: f64,
     peak_current: f64,
+    /// sum of I^2 over the output rows, A^2
+    sum_current2: f64,
+    peak_generator_power: f64,
+    peak_joint_speed: f64,
+    peak_actuator_power: f64,
+    /// largest |W_f| and largest E on the output grid, J (the audit's scale from rest)
+    max_work: f64,
+    max_energy: f64,
     inductance: f64,
     /// sign of phi1' seen last (0 before the first motion)
     phi1_sign: f64,
@@ -390,7 +485,7 @@ struct Driver {
 
 impl Driver {
     fn new(model: &Model, system: Coupled, y0: Vec<f64>, _e0: f64) -> Driver {
-        let pr = system.probe(&y0);
+        let pr = system.probe(0.0, &y0);
         let len = system.layout.len;
         let t_end = model.simulation.duration;
         let dt_out = model.simulation.output_step;
@@ -421,6 +516,12 @@ impl Driver {
             audit_max: 0.0,
             total0: 0.0,
             peak_current: 0.0,
+            sum_current2: 0.0,
+            peak_generator_power: 0.0,
+            peak_joint_speed: 0.0,
+            peak_actuator_power: 0.0,
+            max_work: 0.0,
+            max_energy: 0.0,
             inductance,
             phi1_sign: 0.0,
             reach_peak: 0.0,
@@ -428,10 +529,8 @@ impl Driver {
             system,
         };
         let y = d.y.clone();
-        d.total0 = d.total_energy(&y, &d.pr.clone(), 0.0).0;
-        let look = d
-            .look(&d.pr.clone(), 0.0)
-            .expect("initial pose checked in assemble");
+        d.total0 = d.total_energy(&y, &d.pr.clone(), 0.0).total;
+        let look = d.look(&d.pr.clone(), 0.0);
         d.min_margin = look.margin;
         d.reach_peak = look.reach;
         d.reserve();
@@ -454,54 +553,39 @@ impl Driver {
         }
     }
 
-    /// Total energy and current at a state.
-    fn total_energy(&self, y: &[f64], pr: &Probe, t: f64) -> (f64, f64, f64, [f64; 2]) {
+    /// Total energy and what the output grid records at a state.
+    fn total_energy(&self, y: &[f64], pr: &Probe, t: f64) -> Recorded {
         let arm = self.system.controller.arm(t);
         let eb = self.system.beam_energy(y);
         match self.system.observe(pr, &arm) {
-            Ok(it) => (
-                eb + it.kinetic
+            Ok(it) => Recorded {
+                total: eb
+                    + it.kinetic
                     + it.potential
+                    + it.capacitor
                     + self.system.beam_weight_potential(y)
                     + 0.5 * self.inductance * it.current * it.current,
-                it.current,
-                eb,
-                [it.pose.phi1(), it.pose.phi2()],
-            ),
-            Err(_) => (f64::NAN, f64::NAN, eb, [f64::NAN; 2]),
+                current: it.current,
+                generator_speed: it.generator_speed,
+                beam: eb,
+                phi: it.placement.phi,
+            },
+            Err(_) => Recorded {
+                total: f64::NAN,
+                current: f64::NAN,
+                generator_speed: f64::NAN,
+                beam: eb,
+                phi: [f64::NAN; 2],
+            },
         }
     }
 
     /// Margin, reach and joint-1 motion from the functionals at time t.
-    fn look(&self, pr: &Probe, t: f64) -> Option<Look> {
-        let arm: ArmState = self.system.controller.arm(t);
-        let dyad = &self.system.dyad;
-        let p = [self.system.x_a, pr.w];
-        let reach = dyad.reach(p);
-        let margin = dyad.margin(reach, arm.l2);
-        let reach_rate = (pr.w - dyad.pivot[1]) * pr.wd / reach;
-        let outer = dyad.l1 + arm.l2 - reach;
-        let inner = reach - (dyad.l1 - arm.l2).abs();
-        let margin_rate = if outer <= inner {
-            arm.l2_dot - reach_rate
-        } else {
-            reach_rate - (dyad.l1 - arm.l2).signum() * -arm.l2_dot
-        };
-        let (phi1, phi1_dot) = match dyad.pose(p, arm.l2) {
-            Ok(pose) => {
-                let rates = dyad.rates(&pose, pr.wd, arm.l2_dot, arm.l2_ddot);
-                (pose.phi1(), rates.phi_dot[0])
-            }
-            Err(_) => (f64::NAN, f64::NAN),
-        };
-        Some(Look {
-            margin,
-            margin_rate,
-            reach,
-            phi1,
-            phi1_dot,
-            wd: pr.wd,
-        })
+    fn look(&self, pr: &Probe, t: f64) -> Look {
+        let arm = self.system.controller.arm(t);
+        self.system
+            .transmission
+            .look(self.system.x_a, pr.w, pr.wd, &arm)
     }
 
     fn record(&mut self, t: f64, y_at: Option<&[f64]>, pr: &Probe) {
@@ -513,24 +597,38 @@ impl Driver {
                 &y_owned
             }
         };
-        let (total, current, eb, phi) = self.total_energy(y, pr, t);
+        let rec = self.total_energy(y, pr, t);
         let a = self.system.layout.audit;
-        let residual = self.total0 - total - y[a] - y[a + 1] + y[a + 2];
+        let residual = self.total0 - rec.total - y[a] - y[a + 1] - y[a + 3] + y[a + 2] + y[a + 4];
         if residual.is_finite() {
             self.audit_max = self.audit_max.max(residual.abs());
         }
+        self.max_work = self.max_work.max(y[a + 4].abs());
+        self.max_energy = self.max_energy.max(rec.total);
         let arm = self.system.controller.arm(t);
-        let dyad = &self.system.dyad;
-        let margin = dyad.margin(dyad.reach([self.system.x_a, pr.w]), arm.l2);
+        if arm.l2_dot != 0.0 {
+            // the actuator's power needs the accelerations: the full interaction
+            let full = self.system.probe(t, y);
+            if let Ok(it) = self.system.interact(&full, &arm) {
+                self.peak_actuator_power = self.peak_actuator_power.max(it.actuator_power.abs());
+            }
+        }
+        let tr = &self.system.transmission;
+        let margin = tr.margin(tr.reach([self.system.x_a, pr.w]), arm.l2);
+        let current = rec.current;
         self.peak_current = self.peak_current.max(current.abs());
+        self.sum_current2 += current * current;
+        self.peak_joint_speed = self.peak_joint_speed.max(rec.generator_speed.abs());
+        let power = (self.system.generator.k_phi * rec.generator_speed * current).abs();
+        self.peak_generator_power = self.peak_generator_power.max(power);
         let s = &mut self.series;
         s.t.push(t);
         s.w_attach.push(pr.w);
-        s.phi1.push(phi[0]);
-        s.phi2.push(phi[1]);
+        s.phi1.push(rec.phi[0]);
+        s.phi2.push(rec.phi[1]);
         s.current.push(current);
         s.l2.push(arm.l2);
-        s.beam_energy.push(eb);
+        s.beam_energy.push(rec.beam);
         s.reach_margin.push(margin);
     }
 
@@ -631,11 +729,11 @@ impl Driver {
         }
     }
 
-    /// Scalar dense outputs of the four functionals over the last step.
-    fn dense_probe(&self) -> [Dense4; 4] {
+    /// Scalar dense outputs of the functionals over the last step.
+    fn dense_probe(&self, t1: f64) -> [Dense4; 5] {
         let sys = &self.system;
         let p0 = self.pr;
-        let p1 = sys.probe(&self.rodas.y1);
+        let p1 = sys.probe(t1, &self.rodas.y1);
         // dense coefficients are increments: no constant term
         let d2 = sys.probe_linear(&self.rodas.dense[0]);
         let d3 = sys.probe_linear(&self.rodas.dense[1]);
@@ -645,15 +743,21 @@ impl Driver {
             d2: g(&d2),
             d3: g(&d3),
         };
-        [f(|p| p.w), f(|p| p.wd), f(|p| p.p), f(|p| p.i)]
+        [
+            f(|p| p.w),
+            f(|p| p.wd),
+            f(|p| p.p),
+            f(|p| p.e[0]),
+            f(|p| p.e[1]),
+        ]
     }
 
-    fn probe_at(d: &[Dense4; 4], theta: f64) -> Probe {
+    fn probe_at(d: &[Dense4; 5], theta: f64) -> Probe {
         Probe {
             w: d[0].at(theta),
             wd: d[1].at(theta),
             p: d[2].at(theta),
-            i: d[3].at(theta),
+            e: [d[3].at(theta), d[4].at(theta)],
         }
     }
 
@@ -690,10 +794,9 @@ impl Driver {
     /// Scan an accepted step for events, write its output rows and advance.
     fn finish_step(&mut self, t: f64, t1: f64, watches: bool) {
         let h = t1 - t;
-        let dp = self.dense_probe();
+        let dp = self.dense_probe(t1);
         let look_at = |drv: &Driver, theta: f64| -> Look {
             drv.look(&Self::probe_at(&dp, theta), t + theta * h)
-                .expect("look never fails")
         };
         // sample points: at most 1e-3 s and the output step apart
         let spacing = self.dt_out.min(1.0e-3);
@@ -808,7 +911,7 @@ impl Driver {
             std::mem::swap(&mut self.y, &mut self.rodas.y1);
             self.t = t1;
             self.flush_negligible();
-            self.pr = self.system.probe(&self.y);
+            self.pr = self.system.probe(self.t, &self.y);
         }
         if self.y.iter().any(|v| !v.is_finite()) {
             self.fail(

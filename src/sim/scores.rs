@@ -13,8 +13,8 @@ pub struct Scores {
     pub decay_rate_energy: Option<f64>,
     /// -slope of the least-absolute-deviations line through ln |w_a| at its peaks, 1/s.
     pub decay_rate_envelope: Option<f64>,
-    /// Last downward crossing of 1 % of E_b(0), s.
-    pub settling_time: f64,
+    /// Last downward crossing of 1 % of E_b(0), s (None when E_b(0) = 0).
+    pub settling_time: Option<f64>,
     /// End of the fitting window t_w, s.
     pub window_end: f64,
     /// Number of |w_a| peaks in the window.
@@ -29,7 +29,7 @@ pub fn score(t: &[f64], w: &[f64], energy: &[f64]) -> Scores {
         return Scores {
             decay_rate_energy: None,
             decay_rate_envelope: None,
-            settling_time: end,
+            settling_time: None,
             window_end: end,
             envelope_peaks: 0,
         };
@@ -64,9 +64,31 @@ pub fn score(t: &[f64], w: &[f64], energy: &[f64]) -> Scores {
     Scores {
         decay_rate_energy,
         decay_rate_envelope,
-        settling_time: settling_time(t, energy, 0.01 * e0),
+        settling_time: Some(settling_time(t, energy, 0.01 * e0)),
         window_end,
         envelope_peaks,
+    }
+}
+
+/// Half the peak-to-peak of `w` over the last `window` seconds of the
+/// output grid (the whole run if it is shorter), m.
+pub fn steady_amplitude(t: &[f64], w: &[f64], window: f64) -> f64 {
+    let Some(&end) = t.last() else {
+        return 0.0;
+    };
+    let from = end - window;
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for (tk, wk) in t.iter().zip(w).rev() {
+        if *tk < from - 1e-9 * window.abs() {
+            break;
+        }
+        lo = lo.min(*wk);
+        hi = hi.max(*wk);
+    }
+    if hi >= lo {
+        0.5 * (hi - lo)
+    } else {
+        0.0
     }
 }
 

@@ -469,7 +469,7 @@ pub fn table(outcomes: &[Outcome], order: &[usize], spec: &ComparisonSpec) -> St
             o.name,
             num(sm.and_then(|s| s.decay_rate_energy), 4),
             num(sm.and_then(|s| s.decay_rate_envelope), 4),
-            num(sm.map(|s| s.settling_time), 3),
+            num(sm.and_then(|s| s.settling_time), 3),
             num(sm.map(|s| 1e3 * s.min_reach_margin), 3),
             num(sm.map(|s| s.peak_current_a), 4),
             num(o.first_mode.map(|m| m.freq_hz), 4),

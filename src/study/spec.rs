@@ -292,13 +292,21 @@ pub struct StudySpec {
 }
 
 /// Scores a study can optimise or constrain, with their units.
-pub const SCORES: [(&str, &str); 8] = [
+pub const SCORES: [(&str, &str); 16] = [
     ("decay_rate_energy", "1/s"),
     ("decay_rate_envelope", "1/s"),
     ("settling_time", "s"),
     ("min_reach_margin", "m"),
     ("final_l2", "m"),
     ("peak_current_a", "A"),
+    ("rms_current_a", "A"),
+    ("peak_generator_power_w", "W"),
+    ("peak_joint_speed_rad_s", "rad/s"),
+    ("actuator_work_j", "J"),
+    ("peak_actuator_power_w", "W"),
+    ("friction_loss_j", "J"),
+    ("excitation_work_j", "J"),
+    ("steady_amplitude_m", "m"),
     ("l2_travel_m", "m"),
     ("energy_audit_residual", "1"),
 ];
