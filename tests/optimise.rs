@@ -48,6 +48,7 @@ fn best_point(method: Method, centre: Vec<f64>, budget: usize) -> (Vec<f64>, usi
         particles: 12,
         starts: 3,
         tolerance: 1e-6,
+        ..Optimiser::default()
     };
     minimise(&f, d, &op, budget, 5);
     let log = f.log.into_inner().unwrap();

@@ -234,12 +234,7 @@ fn morris_measures_of_ishigami_match_their_exact_values() {
 }
 
 fn var(key: &str, min: f64, max: f64, log: bool) -> Variable {
-    Variable {
-        key: key.into(),
-        min,
-        max,
-        log,
-    }
+    Variable::numeric(key, min, max, log)
 }
 
 #[test]

@@ -188,7 +188,7 @@ fn run_variant(
                 pb.inc(1);
             }
             let records = ev.records();
-            write_evaluations(&dir.join("evaluations.csv"), &study, &records)?;
+            write_evaluations(&dir.join("evaluations.csv"), &ev, &records)?;
             simulations += records
                 .iter()
                 .filter(|r| !r.reused)

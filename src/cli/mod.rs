@@ -2,6 +2,7 @@
 //! from files and results written to disk.
 
 pub mod compare;
+pub mod front;
 pub mod optimise;
 pub mod output;
 pub mod paper;

@@ -76,6 +76,9 @@ pub fn optimise(study: &Path, out: &Path, args: &OptimiseArgs) -> Result<()> {
     if let Some(s) = args.seed {
         spec.study.seed = s;
     }
+    if spec.objective.scores.is_some() {
+        return super::front::front(&spec, &base, out, args);
+    }
     let journal = open_journal(out, args.resume)?;
     let pool = pool(args.threads)?;
     let start = Instant::now();
@@ -97,12 +100,27 @@ pub fn optimise(study: &Path, out: &Path, args: &OptimiseArgs) -> Result<()> {
             }
         }
     });
-    let stops = pool.install(|| optimise::run(&ev));
+    let search = pool.install(|| optimise::run_search(&ev));
     pb.finish_and_clear();
     let records = ev.records();
+    let search_wall = start.elapsed().as_secs_f64();
+    // the simple alternatives, on their own evaluator (not in the budget)
+    let bpb = progress(0, args.quiet);
+    bpb.set_message("baselines");
+    let bev = Evaluator::new(&spec, base.clone(), Some(&journal)).with_observer(|_: &Record| {
+        bpb.inc(1);
+    });
+    let baselines = pool.install(|| crate::study::baselines::evaluate(&bev));
+    bpb.finish_and_clear();
     let wall = start.elapsed().as_secs_f64();
-    write_evaluations(&out.join("evaluations.csv"), &spec, &records)?;
+    write_evaluations(&out.join("evaluations.csv"), &ev, &records)?;
     let best = optimise::best(&records);
+    let verdict = crate::study::baselines::verdict(
+        best.map(|b| &b.eval),
+        &baselines,
+        sense,
+        &spec.objective.score,
+    );
     let failures = records.iter().filter(|r| !r.eval.feasible).count();
     let reused = records.iter().filter(|r| r.reused).count();
     let simulations: usize = records
@@ -110,28 +128,63 @@ pub fn optimise(study: &Path, out: &Path, args: &OptimiseArgs) -> Result<()> {
         .filter(|r| !r.reused)
         .map(|r| r.eval.simulations)
         .sum();
+    let combos = search.mixed.as_ref().map(|m| {
+        m.combinations
+            .iter()
+            .enumerate()
+            .map(|(c, cs)| {
+                let lo = cs.first_stream;
+                let hi = if m.strategy == "per-combination" {
+                    lo + crate::study::mixed::STREAMS
+                } else {
+                    usize::MAX
+                };
+                let inside: Vec<Record> = records
+                    .iter()
+                    .filter(|r| r.stream >= lo && r.stream < hi)
+                    .cloned()
+                    .collect();
+                let b = optimise::best(&inside).map(|r| r.eval.clone());
+                (c, cs.clone(), b)
+            })
+            .collect::<Vec<_>>()
+    });
     let base_run = simulate(&base)?;
     let base_score = crate::study::evaluate::score_of(&base_run.summary, &spec.objective.score);
     let mut report = json!({
+        "verdict": verdict,
         "study": spec,
         "evaluations": records.len(),
         "infeasible": failures,
-        "stopped": stops,
+        "stopped": search.stopped,
+        "search": search.mixed,
         "base": {
             "objective_nominal": base_score,
             "status": base_run.summary.status,
         },
+        "baselines": baselines,
     });
-    if let Some(b) = best {
-        let model = ev.model_at(&b.eval.values).map_err(anyhow::Error::msg)?;
-        let vars: serde_json::Map<String, serde_json::Value> = spec
-            .variables
+    if let Some(c) = &combos {
+        report["combinations"] = json!(c
             .iter()
-            .zip(&b.eval.values)
-            .map(|(v, x)| (v.key.clone(), json!(x)))
-            .collect();
+            .map(|(_, cs, b)| json!({
+                "label": cs.label,
+                "dimensions": cs.dimensions,
+                "budget": cs.budget,
+                "best": b.as_ref().map(|e| json!({
+                    "variables": design_json(&ev, e),
+                    "objective": e.objective,
+                    "scores": e.scores,
+                })),
+            }))
+            .collect::<Vec<_>>());
+    }
+    let mut best_run = None;
+    if let Some(b) = best {
+        let point = Evaluator::point_of(&b.eval);
+        let model = ev.model_at_point(&point).map_err(anyhow::Error::msg)?;
         report["best"] = json!({
-            "variables": vars,
+            "variables": design_json(&ev, &b.eval),
             "objective": b.eval.objective,
             "objective_nominal": b.eval.nominal,
             "objective_robust": b.eval.robust,
@@ -149,8 +202,9 @@ pub fn optimise(study: &Path, out: &Path, args: &OptimiseArgs) -> Result<()> {
                 model.to_toml_string()
             ),
         )?;
-        let best_run = simulate(&model)?;
-        write_figure(out, "best_vs_base", &comparison(&base_run, &best_run))?;
+        let run = simulate(&model)?;
+        write_figure(out, "best_vs_base", &comparison(&base_run, &run))?;
+        best_run = Some(run);
     }
     write_figure(out, "convergence", &convergence(&spec, &records))?;
     std::fs::write(
@@ -159,37 +213,57 @@ pub fn optimise(study: &Path, out: &Path, args: &OptimiseArgs) -> Result<()> {
     )?;
     let stats = json!({
         "wall_time_s": wall,
+        "search_wall_time_s": search_wall,
         "threads": pool.current_num_threads(),
         "evaluations": records.len(),
         "reused": reused,
         "simulations_run": simulations,
-        "evaluations_per_s": (records.len() - reused) as f64 / wall,
+        "evaluations_per_s": (records.len() - reused) as f64 / search_wall,
     });
     std::fs::write(
         out.join("run.json"),
         serde_json::to_string_pretty(&stats)? + "\n",
     )?;
+    let readme = crate::report::optimise::readme(&crate::report::optimise::OptimiseView {
+        study_file: study,
+        out,
+        ev: &ev,
+        records: &records,
+        best: best.map(|b| &b.eval),
+        baselines: &baselines,
+        verdict: &verdict,
+        combinations: combos
+            .as_ref()
+            .map(|c| c.iter().map(|(_, cs, b)| (cs.clone(), b.clone())).collect()),
+        strategy: search.mixed.as_ref().map(|m| m.strategy.clone()),
+        base_run: &base_run,
+        best_run: best_run.as_ref(),
+        wall_s: wall,
+        threads: pool.current_num_threads(),
+    });
+    std::fs::write(out.join("README.md"), readme)?;
     let unit = SCORES
         .iter()
         .find(|(n, _)| *n == spec.objective.score)
         .map_or("", |(_, u)| u);
+    println!("{verdict}");
     println!(
-        "{}: {} evaluations ({} answered from the journal or an identical request, {} infeasible, {} simulations) in {:.1} s on {} threads",
+        "{}: {} evaluations ({} answered from the journal or an identical request, {} infeasible, {} simulations) and {} baselines in {:.1} s on {} threads",
         spec.study.name,
         records.len(),
         reused,
         failures,
         simulations,
+        baselines.len(),
         wall,
         pool.current_num_threads()
     );
     match best {
         Some(b) => {
-            let vars: Vec<String> = spec
-                .variables
-                .iter()
-                .zip(&b.eval.values)
-                .map(|(v, x)| format!("{} = {x:.6}", v.key))
+            let p = Evaluator::point_of(&b.eval);
+            let vars: Vec<String> = (0..spec.variables.len())
+                .filter(|&i| p.levels[i] != crate::study::space::Level::Inactive)
+                .map(|i| format!("{} = {}", spec.variables[i].key, ev.space.describe(i, &p)))
                 .collect();
             println!(
                 "best {} = {:.5} {unit} (nominal {}, base design {}): {}",
@@ -209,8 +283,30 @@ pub fn optimise(study: &Path, out: &Path, args: &OptimiseArgs) -> Result<()> {
     Ok(())
 }
 
+/// A design's variables as JSON: numbers, choices as their values, inactive ones left out.
+pub fn design_json(ev: &Evaluator<'_>, e: &crate::study::Evaluation) -> serde_json::Value {
+    let p = Evaluator::point_of(e);
+    let mut m = serde_json::Map::new();
+    for (i, v) in ev.space.variables.iter().enumerate() {
+        match p.levels[i] {
+            crate::study::space::Level::Number => {
+                m.insert(v.key.clone(), json!(p.values[i]));
+            }
+            crate::study::space::Level::Choice(k) => {
+                m.insert(
+                    v.key.clone(),
+                    serde_json::to_value(&v.options()[k]).unwrap_or(serde_json::Value::Null),
+                );
+            }
+            crate::study::space::Level::Inactive => {}
+        }
+    }
+    serde_json::Value::Object(m)
+}
+
 /// One row per evaluation, in request order.
-pub fn write_evaluations(path: &Path, spec: &StudySpec, records: &[Record]) -> Result<()> {
+pub fn write_evaluations(path: &Path, ev: &Evaluator<'_>, records: &[Record]) -> Result<()> {
+    let spec = ev.spec;
     let mut w = std::io::BufWriter::new(std::fs::File::create(path)?);
     let mut header = vec!["stream".to_string(), "seq".to_string()];
     header.extend(spec.variables.iter().map(|v| v.key.clone()));
@@ -233,7 +329,13 @@ pub fn write_evaluations(path: &Path, spec: &StudySpec, records: &[Record]) -> R
     for r in records {
         let e = &r.eval;
         let mut row = vec![r.stream.to_string(), r.seq.to_string()];
-        row.extend(e.values.iter().map(|v| format!("{v:e}")));
+        let p = Evaluator::point_of(e);
+        row.extend((0..spec.variables.len()).map(|i| match p.levels[i] {
+            crate::study::space::Level::Number if !spec.variables[i].integer => {
+                format!("{:e}", p.values[i])
+            }
+            _ => ev.space.describe(i, &p),
+        }));
         row.push(e.status.clone());
         row.push(e.feasible.to_string());
         row.push(f(e.objective));

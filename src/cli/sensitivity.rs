@@ -256,11 +256,7 @@ pub fn sensitivity(study: &Path, out: &Path, args: &SensitivityArgs) -> Result<(
     let wall = start.elapsed().as_secs_f64();
     let records = ev.records();
     let name = method.name();
-    write_evaluations(
-        &out.join(format!("{name}_evaluations.csv")),
-        &nominal,
-        &records,
-    )?;
+    write_evaluations(&out.join(format!("{name}_evaluations.csv")), &ev, &records)?;
 
     let score_names: Vec<(&str, &str)> = scores.iter().map(|s| (s.as_str(), unit_of(s))).collect();
     let figures = write_figures(out, &spec.study.name, vars, &result, &records, &score_names)?;

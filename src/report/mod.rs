@@ -3,6 +3,7 @@
 //! paper reproduction ([`paper_figures`]) and of the sensitivity methods
 //! ([`sensitivity`]).
 
+pub mod optimise;
 pub mod paper_figures;
 pub mod plot;
 pub mod sensitivity;

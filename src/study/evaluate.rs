@@ -20,6 +20,7 @@
 //! optimiser is told.
 
 use super::journal::{hash, Journal};
+use super::space::{Level, Point, Space};
 use super::spec::{Robust, Sense, StudySpec};
 use crate::config::Model;
 use crate::sim::{simulate_with, RunOptions, Status, Summary};
@@ -36,8 +37,12 @@ use std::time::Instant;
 pub struct Evaluation {
     /// Hash of everything that determines this record.
     pub key: String,
-    /// Variable values, in study order (physical units).
+    /// Variable values, in study order (physical units; 0 where `levels`
+    /// says the entry is a choice or inactive).
     pub values: Vec<f64>,
+    /// How each entry of `values` is read (empty: all numbers).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub levels: Vec<Level>,
     /// "ok", "limit", "diverged" or "invalid" (of the nominal run).
     pub status: String,
     /// Why the design is infeasible, in words.
@@ -49,6 +54,10 @@ pub struct Evaluation {
     pub nominal: Option<f64>,
     /// The robust objective over the ensemble.
     pub robust: Option<f64>,
+    /// A multi-objective study's scores (robust where the objective is),
+    /// in the order of `objective.scores`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub objectives: Vec<Option<f64>>,
     /// Every score of the nominal run.
     pub scores: BTreeMap<String, Option<f64>>,
     /// Time of the hard limit of the nominal run, s.
@@ -120,6 +129,8 @@ fn status_name(s: Status) -> &'static str {
 pub struct Evaluator<'a> {
     pub spec: &'a StudySpec,
     pub base: Model,
+    /// The study's variables as a (possibly mixed) design space.
+    pub space: Space,
     pub members: Vec<Member>,
     journal: Option<&'a Journal>,
     prefix: String,
@@ -164,6 +175,7 @@ impl<'a> Evaluator<'a> {
         );
         Evaluator {
             spec,
+            space: Space::unchecked(&spec.variables),
             base,
             members,
             journal,
@@ -180,21 +192,40 @@ impl<'a> Evaluator<'a> {
         self
     }
 
-    /// The model of a design given by physical values.
+    /// The model of a design given by physical values (every variable a number).
     pub fn model_at(&self, values: &[f64]) -> Result<Model, String> {
-        let sets: Vec<String> = self
-            .spec
-            .variables
-            .iter()
-            .zip(values)
-            .map(|(v, x)| format!("{}={x:?}", v.key))
-            .collect();
+        self.model_at_point(&Point::numbers(values))
+    }
+
+    /// The model of a design: its active variables applied to the base.
+    pub fn model_at_point(&self, p: &Point) -> Result<Model, String> {
+        self.model_with(p, &[])
+    }
+
+    /// The model of a design with further `KEY=VALUE` overrides on top
+    /// (a baseline outside the design space, such as the controller off).
+    pub fn model_with(&self, p: &Point, extra: &[String]) -> Result<Model, String> {
+        let mut sets = self.space.sets(p);
+        sets.extend_from_slice(extra);
         let m = self.base.with_overrides(&sets).map_err(|e| e.to_string())?;
         m.validate().map_err(|e| e.to_string())?;
         Ok(m)
     }
 
-    /// Evaluate the design at unit coordinates `unit`, tagged (stream, seq).
+    /// The design an evaluation record describes.
+    pub fn point_of(e: &Evaluation) -> Point {
+        if e.levels.is_empty() {
+            Point::numbers(&e.values)
+        } else {
+            Point {
+                values: e.values.clone(),
+                levels: e.levels.clone(),
+            }
+        }
+    }
+
+    /// Evaluate the design at unit coordinates `unit` (every variable
+    /// numeric), tagged (stream, seq).
     pub fn evaluate(&self, stream: usize, seq: usize, unit: &[f64]) -> Evaluation {
         let values: Vec<f64> = self
             .spec
@@ -203,7 +234,23 @@ impl<'a> Evaluator<'a> {
             .zip(unit)
             .map(|(v, u)| v.value(*u))
             .collect();
-        let (eval, reused) = self.evaluate_values(&values);
+        self.evaluate_point(stream, seq, &Point::numbers(&values))
+    }
+
+    /// Evaluate a design of the mixed space, tagged (stream, seq).
+    pub fn evaluate_point(&self, stream: usize, seq: usize, p: &Point) -> Evaluation {
+        self.evaluate_with(stream, seq, p, &[])
+    }
+
+    /// Evaluate a design with further overrides on top, tagged (stream, seq).
+    pub fn evaluate_with(
+        &self,
+        stream: usize,
+        seq: usize,
+        p: &Point,
+        extra: &[String],
+    ) -> Evaluation {
+        let (eval, reused) = self.evaluate_values(p, extra);
         let rec = Record {
             stream,
             seq,
@@ -217,21 +264,23 @@ impl<'a> Evaluator<'a> {
         eval
     }
 
-    fn evaluate_values(&self, values: &[f64]) -> (Evaluation, bool) {
+    fn evaluate_values(&self, p: &Point, extra: &[String]) -> (Evaluation, bool) {
         let spec = self.spec;
-        let model = match self.model_at(values) {
+        let model = match self.model_with(p, extra) {
             Ok(m) => m,
             Err(reason) => {
-                let key = hash(&format!("{}invalid {:?}", self.prefix, values));
+                let key = hash(&format!("{}invalid {:?}", self.prefix, self.space.sets(p)));
                 let e = Evaluation {
                     key,
-                    values: values.to_vec(),
+                    values: p.values.clone(),
+                    levels: p.levels_for_record(),
                     status: "invalid".into(),
                     reason: Some(reason),
                     feasible: false,
                     objective: None,
                     nominal: None,
                     robust: None,
+                    objectives: Vec::new(),
                     scores: BTreeMap::new(),
                     limit_time: None,
                     cost: spec.evaluation.penalty + 3.0,
@@ -243,7 +292,7 @@ impl<'a> Evaluator<'a> {
         };
         let key = hash(&format!("{}{}", self.prefix, model.to_toml_string()));
         if let Some(e) = self.journal.and_then(|j| j.get(&key)) {
-            return (e.clone(), true);
+            return (self.as_requested(e, p), true);
         }
         let cell = self
             .done
@@ -255,26 +304,35 @@ impl<'a> Evaluator<'a> {
         let mut computed = false;
         let e = cell.get_or_init(|| {
             computed = true;
-            self.compute(key, values, model)
+            self.compute(key, p, extra, model)
         });
-        (e.clone(), !computed)
+        (self.as_requested(e, p), !computed)
+    }
+
+    /// A stored evaluation of the same model, carrying this request's
+    /// design (they differ at most in inactive variables).
+    fn as_requested(&self, e: &Evaluation, p: &Point) -> Evaluation {
+        let mut e = e.clone();
+        e.values = p.values.clone();
+        e.levels = p.levels_for_record();
+        e
     }
 
     /// Simulate a design and its ensemble, judge it and journal it.
-    fn compute(&self, key: String, values: &[f64], model: Model) -> Evaluation {
+    fn compute(&self, key: String, p: &Point, extra: &[String], model: Model) -> Evaluation {
         let spec = self.spec;
         let start = Instant::now();
-        // the nominal design and its perturbed members, in parallel
+        // the nominal design and its perturbed members, in parallel; only
+        // real-valued numbers are jittered (not choices, not integers)
         let mut models = vec![Ok(model.clone())];
         for m in &self.members {
-            let perturbed: Vec<f64> = spec
-                .variables
-                .iter()
-                .zip(values)
-                .zip(&m.jitter)
-                .map(|((v, x), j)| (x * (1.0 + j)).clamp(v.min, v.max))
-                .collect();
-            models.push(self.model_at(&perturbed).and_then(|mm| {
+            let mut perturbed = p.clone();
+            for (i, v) in spec.variables.iter().enumerate() {
+                if p.levels[i] == Level::Number && !v.integer {
+                    perturbed.values[i] = (p.values[i] * (1.0 + m.jitter[i])).clamp(v.min, v.max);
+                }
+            }
+            models.push(self.model_with(&perturbed, extra).and_then(|mm| {
                 let w = mm.initial.w_attach * m.amplitude;
                 mm.with_overrides(&[format!("initial.w_attach={w:?}")])
                     .map_err(|e| e.to_string())
@@ -292,7 +350,7 @@ impl<'a> Evaluator<'a> {
                     .map_err(|e| e.to_string())
             })
             .collect();
-        let e = self.judge(key, values, &runs, start.elapsed().as_secs_f64());
+        let e = self.judge(key, p, &runs, start.elapsed().as_secs_f64());
         if let Some(j) = self.journal {
             if let Err(err) = j.append(&e) {
                 eprintln!(
@@ -308,7 +366,7 @@ impl<'a> Evaluator<'a> {
     fn judge(
         &self,
         key: String,
-        values: &[f64],
+        p: &Point,
         runs: &[Result<Summary, String>],
         wall: f64,
     ) -> Evaluation {
@@ -351,8 +409,9 @@ impl<'a> Evaluator<'a> {
                 ("invalid".to_string(), BTreeMap::new(), None, None)
             }
         };
+        let multi = spec.objective.scores.as_deref().unwrap_or(&[]);
         if status == "ok" {
-            if nominal.is_none() {
+            if nominal.is_none() && multi.is_empty() {
                 violation += 1.0;
                 reasons.push(format!("{obj} could not be fitted"));
             }
@@ -411,6 +470,34 @@ impl<'a> Evaluator<'a> {
                 ))
             }
         };
+        // a front's scores, each summarised over the ensemble like the objective
+        let senses = spec.objective.senses.as_deref().unwrap_or(&[]);
+        let objectives: Vec<Option<f64>> = multi
+            .iter()
+            .zip(senses)
+            .map(|(name, sense)| {
+                if spec.robust() == Robust::None {
+                    return scores.get(name).copied().flatten();
+                }
+                let mut vals: Vec<f64> = runs[1..]
+                    .iter()
+                    .filter_map(|r| match r {
+                        Ok(s) if s.status == Status::Ok => score_of(s, name),
+                        _ => None,
+                    })
+                    .collect();
+                (vals.len() == runs.len() - 1 && !vals.is_empty())
+                    .then(|| summarise(&mut vals, spec.robust(), spec.objective.quantile, *sense))
+            })
+            .collect();
+        if status == "ok" {
+            for (name, v) in multi.iter().zip(&objectives) {
+                if v.is_none() {
+                    violation += 1.0;
+                    reasons.push(format!("{name} is undefined"));
+                }
+            }
+        }
         let feasible = violation == 0.0;
         let objective = if feasible {
             if spec.robust() == Robust::None {
@@ -430,13 +517,15 @@ impl<'a> Evaluator<'a> {
         };
         Evaluation {
             key,
-            values: values.to_vec(),
+            values: p.values.clone(),
+            levels: p.levels_for_record(),
             status,
             reason: (!reasons.is_empty()).then(|| reasons.join("; ")),
             feasible,
             objective,
             nominal,
             robust,
+            objectives,
             scores,
             limit_time,
             cost,

@@ -5,12 +5,16 @@
 //! variables ([`optimise`]); sensitivity methods rank them around a design
 //! and over the box ([`sensitivity`]).
 
+pub mod baselines;
 pub mod calibrate;
 pub mod compare;
 pub mod evaluate;
 pub mod journal;
+pub mod mixed;
 pub mod optimise;
+pub mod pareto;
 pub mod sensitivity;
+pub mod space;
 pub mod spec;
 pub mod thresholds;
 

@@ -14,6 +14,7 @@
 //! The request order, and so the result, is the same for any thread count.
 
 use super::evaluate::{Evaluator, Record};
+use super::mixed::MixedSearch;
 use super::spec::{Method, Optimiser};
 use argmin::core::{CostFunction, Error, Executor, SendAlias, SyncAlias};
 use argmin::solver::brent::BrentOpt;
@@ -125,14 +126,50 @@ impl CostFunction for Line<'_, '_> {
 
 /// Run a study's optimiser to its budget. Returns why each stream stopped.
 pub fn run(ev: &Evaluator<'_>) -> Vec<String> {
+    let s = run_search(ev);
+    match s.mixed {
+        None => s.stopped,
+        Some(m) => m.combinations.into_iter().flat_map(|c| c.stopped).collect(),
+    }
+}
+
+/// What a study's search did.
+#[derive(Debug, Clone)]
+pub struct Search {
+    /// Why each stream stopped (a plain space).
+    pub stopped: Vec<String>,
+    /// The per-combination record of a mixed space.
+    pub mixed: Option<MixedSearch>,
+}
+
+/// Run a study's search: the continuous method over the unit cube for a
+/// plain space, the mixed search (see [`super::mixed`]) otherwise.
+pub fn run_search(ev: &Evaluator<'_>) -> Search {
     let spec = ev.spec;
-    minimise(
-        ev,
-        spec.variables.len(),
-        &spec.optimiser,
-        spec.study.budget,
-        spec.study.seed,
-    )
+    if ev.space.is_plain() {
+        Search {
+            stopped: minimise(
+                ev,
+                spec.variables.len(),
+                &spec.optimiser,
+                spec.study.budget,
+                spec.study.seed,
+            ),
+            mixed: None,
+        }
+    } else {
+        let m = super::mixed::search(
+            &ev.space,
+            ev,
+            &spec.optimiser,
+            spec.study.budget,
+            spec.study.seed,
+        );
+        Search {
+            stopped: Vec::new(),
+            mixed: Some(m),
+        }
+    }
 }
 
 /// Minimise `cost` over `[0, 1]^d` with the method `op`, at most `budget`

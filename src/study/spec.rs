@@ -41,26 +41,68 @@ pub struct Base {
     pub set: Vec<String>,
 }
 
-/// `[[variable]]`: one MODEL.md key searched between bounds.
+/// `[[variable]]`: one MODEL.md key searched between bounds, over a list
+/// of choices, or both (see [`super::space`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Variable {
     pub key: String,
+    /// Lower bound (numeric variables).
+    #[serde(default = "nan", skip_serializing_if = "is_nan")]
     pub min: f64,
+    /// Upper bound (numeric variables).
+    #[serde(default = "nan", skip_serializing_if = "is_nan")]
     pub max: f64,
     /// Search in log space (for scale parameters such as a resistance).
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "is_false")]
     pub log: bool,
+    /// Round to whole numbers (integer keys such as mechanism.attach_node).
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub integer: bool,
+    /// The values of a categorical variable; `"range"` stands for `[min, max]`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub choices: Option<Vec<toml::Value>>,
+    /// `KEY=VALUE`: the variable counts only where the categorical variable KEY is VALUE.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub when: Option<String>,
+}
+
+fn nan() -> f64 {
+    f64::NAN
+}
+fn is_nan(v: &f64) -> bool {
+    v.is_nan()
+}
+fn is_false(v: &bool) -> bool {
+    !*v
 }
 
 impl Variable {
-    /// The physical value at unit coordinate `u` in [0, 1].
+    /// A numeric variable between `min` and `max`.
+    pub fn numeric(key: &str, min: f64, max: f64, log: bool) -> Variable {
+        Variable {
+            key: key.into(),
+            min,
+            max,
+            log,
+            integer: false,
+            choices: None,
+            when: None,
+        }
+    }
+
+    /// The physical value at unit coordinate `u` in [0, 1] (rounded for an integer variable).
     pub fn value(&self, u: f64) -> f64 {
         let u = u.clamp(0.0, 1.0);
-        if self.log {
+        let v = if self.log {
             (self.min.ln() + u * (self.max.ln() - self.min.ln())).exp()
         } else {
             self.min + u * (self.max - self.min)
+        };
+        if self.integer {
+            v.round()
+        } else {
+            v
         }
     }
 
@@ -95,7 +137,8 @@ pub enum Robust {
     Quantile,
 }
 
-/// `[objective]`: the score optimised and its robust form.
+/// `[objective]`: the score optimised and its robust form; or, with
+/// `scores` and `senses`, two or three scores whose trade-off front is sought.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Objective {
@@ -103,6 +146,16 @@ pub struct Objective {
     pub score: String,
     #[serde(default = "default_sense")]
     pub sense: Sense,
+    /// Two or three scores of a multi-objective study (a Pareto front).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub scores: Option<Vec<String>>,
+    /// The sense of each of `scores`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub senses: Option<Vec<Sense>>,
+    /// Reference point of the hypervolume, one value per score (default:
+    /// the worst feasible value of each score on the front, widened by 10 %).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reference: Option<Vec<f64>>,
     /// Default: "mean" when a controller key is a variable, else "none".
     pub robust: Option<Robust>,
     /// Quantile of the ensemble for `robust = "quantile"`.
@@ -140,6 +193,9 @@ impl Default for Objective {
         Objective {
             score: default_score(),
             sense: default_sense(),
+            scores: None,
+            senses: None,
+            reference: None,
             robust: None,
             quantile: default_quantile(),
             amplitude_factors: default_factors(),
@@ -187,6 +243,21 @@ pub struct Optimiser {
     /// Convergence tolerance in unit coordinates (Nelder-Mead, Brent, golden section).
     #[serde(default = "default_tolerance")]
     pub tolerance: f64,
+    /// Mixed spaces: up to this many combinations of the categorical
+    /// variables are searched one by one; more, by a relaxed swarm.
+    #[serde(default = "default_max_combinations")]
+    pub max_combinations: usize,
+    /// Population of NSGA-II (multi-objective studies).
+    #[serde(default = "default_population")]
+    pub population: usize,
+}
+
+fn default_population() -> usize {
+    40
+}
+
+fn default_max_combinations() -> usize {
+    16
 }
 
 fn default_method() -> Method {
@@ -209,6 +280,8 @@ impl Default for Optimiser {
             particles: default_particles(),
             starts: default_starts(),
             tolerance: default_tolerance(),
+            max_combinations: default_max_combinations(),
+            population: default_population(),
         }
     }
 }
@@ -228,6 +301,13 @@ impl Optimiser {
                 "optimiser.particles",
                 self.particles,
                 "must be at least 2",
+            ));
+        }
+        if self.population < 4 {
+            return Err(bad(
+                "optimiser.population",
+                self.population,
+                "must be at least 4",
             ));
         }
         if self.starts < 1 {
@@ -374,6 +454,59 @@ impl StudySpec {
         }
         validate_variables(&self.variables, "study")?;
         check_score("objective.score", &self.objective.score)?;
+        if let Some(scores) = &self.objective.scores {
+            if !(2..=3).contains(&scores.len()) {
+                return Err(bad(
+                    "objective.scores",
+                    format!("{scores:?}"),
+                    "a trade-off front takes two or three scores",
+                ));
+            }
+            for (i, s) in scores.iter().enumerate() {
+                check_score(&format!("objective.scores[{i}]"), s)?;
+                if scores[..i].contains(s) {
+                    return Err(bad(&format!("objective.scores[{i}]"), s, "appears twice"));
+                }
+            }
+            match &self.objective.senses {
+                None => {
+                    return Err(bad(
+                        "objective.senses",
+                        "missing",
+                        format!(
+                            "give one sense (\"maximise\" or \"minimise\") per score: {} scores",
+                            scores.len()
+                        ),
+                    ))
+                }
+                Some(s) if s.len() != scores.len() => {
+                    return Err(bad(
+                        "objective.senses",
+                        format!("{} senses", s.len()),
+                        format!(
+                            "conflicts with objective.scores: give one sense per score ({})",
+                            scores.len()
+                        ),
+                    ))
+                }
+                _ => {}
+            }
+            if let Some(r) = &self.objective.reference {
+                if r.len() != scores.len() || r.iter().any(|v| !v.is_finite()) {
+                    return Err(bad(
+                        "objective.reference",
+                        format!("{r:?}"),
+                        format!("must give one finite value per score ({})", scores.len()),
+                    ));
+                }
+            }
+        } else if self.objective.senses.is_some() || self.objective.reference.is_some() {
+            return Err(bad(
+                "objective.senses",
+                "given",
+                "senses and reference belong to a multi-objective study: give objective.scores too",
+            ));
+        }
         let o = &self.objective;
         if !(o.quantile > 0.0 && o.quantile < 1.0) {
             return Err(bad("objective.quantile", o.quantile, "must be in (0, 1)"));
@@ -401,7 +534,21 @@ impl StudySpec {
                 ));
             }
         }
-        self.optimiser.validate(self.variables.len())?;
+        let mixed = self
+            .variables
+            .iter()
+            .any(|v| v.is_categorical() || v.when.is_some());
+        if mixed {
+            // each combination's numeric subspace picks its own method (see study::mixed)
+            let numeric = self.variables.iter().filter(|v| v.has_range()).count();
+            let mut op = self.optimiser.clone();
+            if matches!(op.method, Method::Brent | Method::GoldenSection) && numeric > 1 {
+                op.method = Method::ParticleSwarm;
+            }
+            op.validate(numeric.max(1))?;
+        } else {
+            self.optimiser.validate(self.variables.len())?;
+        }
         if !(self.evaluation.wall_limit_s > 0.0) {
             return Err(bad(
                 "evaluation.wall_limit_s",
@@ -431,7 +578,8 @@ impl StudySpec {
         }
         let model = model.with_overrides(&self.base.set)?;
         model.validate()?;
-        for v in &self.variables {
+        super::space::Space::new(&self.variables, &model)?;
+        for v in self.variables.iter().filter(|v| v.has_range()) {
             let probe = format!("{}={}", v.key, v.value(0.5));
             model.with_overrides(&[probe]).map_err(|e| {
                 anyhow::anyhow!("variable `{}` is not a usable model key: {e}", v.key)
@@ -453,6 +601,19 @@ pub fn validate_variables(variables: &[Variable], what: &str) -> Result<(), Conf
     }
     for (i, v) in variables.iter().enumerate() {
         let k = format!("variable[{i}] ({})", v.key);
+        if !v.has_range() {
+            if !(v.min.is_nan() && v.max.is_nan()) {
+                return Err(bad(
+                    &format!("{k}.min/max"),
+                    format!("[{}, {}]", v.min, v.max),
+                    "a categorical variable takes bounds only with \"range\" among its choices",
+                ));
+            }
+            if variables[..i].iter().any(|w| w.key == v.key) {
+                return Err(bad(&k, &v.key, "appears twice"));
+            }
+            continue;
+        }
         if !(v.min.is_finite() && v.max.is_finite() && v.min < v.max) {
             return Err(bad(
                 &format!("{k}.min/max"),

@@ -517,6 +517,7 @@ pub fn inner_spec(
         amplitude_factors: r.amplitude_factors.clone(),
         jitter: r.jitter,
         members: robust.map(|r| r.members()),
+        ..Objective::default()
     };
     let value = |v: &dyn erased::Ser| v.to_value();
     let mut t = toml::Table::new();
@@ -530,12 +531,12 @@ pub fn inner_spec(
     );
     t.insert(
         "variable".into(),
-        toml::Value::Array(vec![value(&Variable {
-            key: THRESHOLD_KEY.into(),
-            min: lo,
-            max: hi,
-            log: false,
-        })?]),
+        toml::Value::Array(vec![value(&Variable::numeric(
+            THRESHOLD_KEY,
+            lo,
+            hi,
+            false,
+        ))?]),
     );
     t.insert("objective".into(), value(&objective)?);
     t.insert(

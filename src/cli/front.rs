@@ -1,0 +1,310 @@
+//! `vamp optimise` with `objective.scores`: the trade-off front by NSGA-II,
+//! with the baselines marked, the hypervolume and the knee design.
+
+use super::optimise::{design_json, open_journal, pool, progress, write_evaluations, OptimiseArgs};
+use crate::report::plot::{colours, write_figure, Figure, Line, Panel, Stroke};
+use crate::study::evaluate::{Evaluator, Record};
+use crate::study::pareto::{self, Member, Nsga2, VectorCost};
+use crate::study::space::Point;
+use crate::study::spec::{Sense, SCORES};
+use crate::study::StudySpec;
+use crate::Model;
+use anyhow::Result;
+use serde_json::json;
+use std::path::Path;
+use std::time::Instant;
+
+/// The study's designs as NSGA-II sees them: the relaxed encoding of the
+/// mixed space, objectives negated where maximised.
+struct FrontCost<'a> {
+    ev: &'a Evaluator<'a>,
+    senses: Vec<Sense>,
+}
+
+impl FrontCost<'_> {
+    fn point(&self, unit: &[f64]) -> Point {
+        let space = &self.ev.space;
+        let vars = &space.variables;
+        let mut combo: Vec<Option<usize>> = vars
+            .iter()
+            .zip(unit)
+            .map(|(v, u)| {
+                let k = v.options().len();
+                (k > 0).then(|| ((u * k as f64).floor() as usize).min(k - 1))
+            })
+            .collect();
+        for i in 0..vars.len() {
+            if !space.active(i, &combo) {
+                combo[i] = None;
+            }
+        }
+        let dims = space.numeric_dims(&combo);
+        let sub: Vec<f64> = dims.iter().map(|&i| unit[i]).collect();
+        space.point(&combo, &sub)
+    }
+}
+
+impl VectorCost for FrontCost<'_> {
+    fn evaluate(&self, seq: usize, unit: &[f64]) -> (Vec<f64>, f64) {
+        let e = self.ev.evaluate_point(0, seq, &self.point(unit));
+        minimised(&e, &self.senses)
+    }
+}
+
+/// The objectives of an evaluation in minimised form, and its violation.
+fn minimised(e: &crate::study::Evaluation, senses: &[Sense]) -> (Vec<f64>, f64) {
+    let obj: Vec<f64> = e
+        .objectives
+        .iter()
+        .zip(senses)
+        .map(|(v, s)| match (v, s) {
+            (Some(x), Sense::Maximise) => -x,
+            (Some(x), Sense::Minimise) => *x,
+            (None, _) => f64::INFINITY,
+        })
+        .collect();
+    let violation = if e.feasible { 0.0 } else { e.cost.max(1e-9) };
+    (obj, violation)
+}
+
+/// Run a multi-objective study.
+pub fn front(spec: &StudySpec, base: &Model, out: &Path, args: &OptimiseArgs) -> Result<()> {
+    let scores = spec.objective.scores.clone().unwrap_or_default();
+    let senses = spec.objective.senses.clone().unwrap_or_default();
+    let journal = open_journal(out, args.resume)?;
+    let pool = pool(args.threads)?;
+    let start = Instant::now();
+    let pb = progress(spec.study.budget, args.quiet);
+    let ev = Evaluator::new(spec, base.clone(), Some(&journal)).with_observer(|_: &Record| {
+        pb.inc(1);
+    });
+    let cost = FrontCost {
+        ev: &ev,
+        senses: senses.clone(),
+    };
+    let settings = Nsga2 {
+        population: spec.optimiser.population,
+        budget: spec.study.budget,
+        seed: spec.study.seed,
+    };
+    let all: Vec<Member> = pool.install(|| pareto::run(&cost, spec.variables.len(), &settings));
+    pb.finish_and_clear();
+    let records = ev.records();
+    let bev = Evaluator::new(spec, base.clone(), Some(&journal));
+    let baselines = pool.install(|| crate::study::baselines::evaluate(&bev));
+    let wall = start.elapsed().as_secs_f64();
+    write_evaluations(&out.join("evaluations.csv"), &ev, &records)?;
+    // the front over every feasible evaluation
+    let nd = pareto::non_dominated(&all);
+    let mut front: Vec<usize> = nd;
+    front.sort_by(|&a, &b| all[a].objectives[0].total_cmp(&all[b].objectives[0]));
+    let pts: Vec<Vec<f64>> = front.iter().map(|&i| all[i].objectives.clone()).collect();
+    let reference: Vec<f64> = match &spec.objective.reference {
+        Some(r) => r
+            .iter()
+            .zip(&senses)
+            .map(|(v, s)| if *s == Sense::Maximise { -v } else { *v })
+            .collect(),
+        None => (0..scores.len())
+            .map(|k| {
+                let lo = pts.iter().map(|p| p[k]).fold(f64::INFINITY, f64::min);
+                let hi = pts.iter().map(|p| p[k]).fold(f64::NEG_INFINITY, f64::max);
+                hi + 0.1 * (hi - lo).max(hi.abs() * 1e-3).max(1e-12)
+            })
+            .collect(),
+    };
+    let hv = pareto::hypervolume(&pts, &reference);
+    let knee = pareto::knee(&pts).map(|k| front[k]);
+    let record_of = |m: &Member| records.iter().find(|r| r.stream == 0 && r.seq == m.seq);
+    // pareto.csv: variables and every score
+    let mut w = csv::Writer::from_path(out.join("pareto.csv"))?;
+    let mut header: Vec<String> = spec.variables.iter().map(|v| v.key.clone()).collect();
+    header.extend(
+        scores
+            .iter()
+            .map(|s| format!("objective: {s} ({})", unit_of(s))),
+    );
+    header.extend(SCORES.iter().map(|(n, u)| format!("{n} ({u})")));
+    header.push("knee".into());
+    w.write_record(&header)?;
+    for &i in &front {
+        let Some(r) = record_of(&all[i]) else {
+            continue;
+        };
+        let p = Evaluator::point_of(&r.eval);
+        let mut row: Vec<String> = (0..spec.variables.len())
+            .map(|k| ev.space.describe(k, &p))
+            .collect();
+        row.extend(
+            r.eval
+                .objectives
+                .iter()
+                .map(|v| v.map(|x| format!("{x:e}")).unwrap_or_default()),
+        );
+        row.extend(SCORES.iter().map(|(n, _)| {
+            r.eval
+                .scores
+                .get(*n)
+                .copied()
+                .flatten()
+                .map(|x| format!("{x:e}"))
+                .unwrap_or_default()
+        }));
+        row.push((Some(i) == knee).to_string());
+        w.write_record(&row)?;
+    }
+    w.flush()?;
+    // the knee as a model file
+    let mut knee_json = serde_json::Value::Null;
+    if let Some(k) = knee.and_then(|k| record_of(&all[k])) {
+        let model = ev
+            .model_at_point(&Evaluator::point_of(&k.eval))
+            .map_err(anyhow::Error::msg)?;
+        std::fs::write(
+            out.join("knee.toml"),
+            format!(
+                "# knee design of the front of study `{}` (vamp optimise); rerun with\n# vamp simulate --config {}\n{}",
+                spec.study.name,
+                out.join("knee.toml").display(),
+                model.to_toml_string()
+            ),
+        )?;
+        knee_json = json!({
+            "variables": design_json(&ev, &k.eval),
+            "objectives": k.eval.objectives,
+            "scores": k.eval.scores,
+        });
+    }
+    let un = |v: f64, s: &Sense| if *s == Sense::Maximise { -v } else { v };
+    let report = json!({
+        "study": spec,
+        "method": format!("NSGA-II, population {}, {} evaluations", settings.population, spec.study.budget),
+        "evaluations": records.len(),
+        "front_size": front.len(),
+        "hypervolume": hv,
+        "hypervolume_reference": reference.iter().zip(&senses).map(|(v, s)| un(*v, s)).collect::<Vec<_>>(),
+        "hypervolume_note": "of the front in minimised form (maximised scores negated), against the reference point; default reference: the front's worst value of each score widened by 10 % of its range",
+        "knee": knee_json,
+        "baselines": baselines,
+        "wall_time_s": wall,
+        "threads": pool.current_num_threads(),
+    });
+    std::fs::write(
+        out.join("pareto.json"),
+        serde_json::to_string_pretty(&report)? + "\n",
+    )?;
+    // the figure: the front, the knee, the baselines
+    let fig = front_figure(spec, &scores, &senses, &pts, &all, knee, &baselines);
+    write_figure(out, "pareto", &fig)?;
+    let readme = crate::report::optimise::front_readme(&crate::report::optimise::FrontView {
+        spec,
+        ev: &ev,
+        scores: &scores,
+        senses: &senses,
+        front: &front
+            .iter()
+            .filter_map(|&i| record_of(&all[i]).map(|r| r.eval.clone()))
+            .collect::<Vec<_>>(),
+        knee: knee.and_then(|k| record_of(&all[k]).map(|r| r.eval.clone())),
+        hypervolume: hv,
+        reference: &reference
+            .iter()
+            .zip(&senses)
+            .map(|(v, s)| un(*v, s))
+            .collect::<Vec<_>>(),
+        baselines: &baselines,
+        evaluations: records.len(),
+        wall_s: wall,
+        threads: pool.current_num_threads(),
+    });
+    std::fs::write(out.join("README.md"), readme)?;
+    println!(
+        "{}: {} evaluations, {} designs on the front, hypervolume {hv:.6e}, in {wall:.1} s on {} threads",
+        spec.study.name,
+        records.len(),
+        front.len(),
+        pool.current_num_threads()
+    );
+    println!("results in {}", out.display());
+    Ok(())
+}
+
+fn unit_of(score: &str) -> &'static str {
+    SCORES
+        .iter()
+        .find(|(n, _)| *n == score)
+        .map_or("", |(_, u)| u)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn front_figure(
+    spec: &StudySpec,
+    scores: &[String],
+    senses: &[Sense],
+    pts: &[Vec<f64>],
+    all: &[Member],
+    knee: Option<usize>,
+    baselines: &[crate::study::baselines::Baseline],
+) -> Figure {
+    let un = |v: f64, k: usize| if senses[k] == Sense::Maximise { -v } else { v };
+    let pairs: Vec<(usize, usize)> = if scores.len() == 2 {
+        vec![(0, 1)]
+    } else {
+        vec![(0, 1), (0, 2), (1, 2)]
+    };
+    let feasible: Vec<&Member> = all.iter().filter(|m| m.violation == 0.0).collect();
+    let panels = pairs
+        .iter()
+        .map(|&(a, b)| {
+            let label = |k: usize| format!("{} ({})", scores[k], unit_of(&scores[k]));
+            let mut lines = vec![
+                Line::new(
+                    Some("feasible designs"),
+                    feasible.iter().map(|m| un(m.objectives[a], a)).collect(),
+                    feasible.iter().map(|m| un(m.objectives[b], b)).collect(),
+                    colours::GREY,
+                )
+                .styled(Stroke::Markers, 1),
+                Line::new(
+                    Some("front"),
+                    pts.iter().map(|p| un(p[a], a)).collect(),
+                    pts.iter().map(|p| un(p[b], b)).collect(),
+                    colours::BLUE,
+                )
+                .styled(Stroke::Markers, 3),
+            ];
+            if let Some(k) = knee {
+                lines.push(
+                    Line::new(
+                        Some("knee"),
+                        vec![un(all[k].objectives[a], a)],
+                        vec![un(all[k].objectives[b], b)],
+                        colours::RED,
+                    )
+                    .styled(Stroke::Markers, 6),
+                );
+            }
+            let (bx, by): (Vec<f64>, Vec<f64>) = baselines
+                .iter()
+                .filter(|bl| bl.evaluation.feasible)
+                .filter_map(|bl| {
+                    let o = &bl.evaluation.objectives;
+                    Some((o.get(a).copied().flatten()?, o.get(b).copied().flatten()?))
+                })
+                .unzip();
+            if !bx.is_empty() {
+                lines.push(
+                    Line::new(Some("baselines"), bx, by, colours::ORANGE)
+                        .styled(Stroke::Markers, 5),
+                );
+            }
+            Panel::new(
+                &format!("{} against {}", scores[b], scores[a]),
+                &label(a),
+                &label(b),
+                lines,
+            )
+        })
+        .collect();
+    Figure::column(&format!("{}: trade-off front", spec.study.name), panels)
+}
