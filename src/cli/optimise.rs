@@ -289,6 +289,9 @@ pub fn design_json(ev: &Evaluator<'_>, e: &crate::study::Evaluation) -> serde_js
     let mut m = serde_json::Map::new();
     for (i, v) in ev.space.variables.iter().enumerate() {
         match p.levels[i] {
+            crate::study::space::Level::Number if v.integer => {
+                m.insert(v.key.clone(), json!(p.values[i].round() as i64));
+            }
             crate::study::space::Level::Number => {
                 m.insert(v.key.clone(), json!(p.values[i]));
             }

@@ -4,9 +4,9 @@
 //! Objectives are minimised (a maximised score enters negated). Constraints
 //! use Deb's constrained domination: a feasible design dominates an
 //! infeasible one, and of two infeasible designs the smaller violation wins.
-//! Offspring come from binary tournaments, simulated binary crossover
-//! (eta 15, probability 0.9) and polynomial mutation (eta 20, probability
-//! 1/d per coordinate), all drawn from one seeded generator in a fixed
+//! Offspring come from binary tournaments, Deb's bounded simulated binary
+//! crossover (eta 15, probability 0.9, each coordinate with probability
+//! 0.5) and polynomial mutation (eta 20, probability 1/d per coordinate), all drawn from one seeded generator in a fixed
 //! order; a generation's evaluations run in parallel and are numbered in
 //! population order, so the result does not depend on the thread count.
 //! Categorical variables use the relaxed encoding of [`super::mixed`].
@@ -123,17 +123,31 @@ pub struct Nsga2 {
     pub seed: u64,
 }
 
+/// Deb's bounded simulated binary crossover of one coordinate in [0, 1].
 fn sbx(rng: &mut Xoshiro256PlusPlus, a: f64, b: f64) -> (f64, f64) {
     const ETA: f64 = 15.0;
+    if (a - b).abs() <= 1e-14 {
+        return (a, b);
+    }
+    let (lo, hi) = (a.min(b), a.max(b));
     let u: f64 = rng.random();
-    let beta = if u <= 0.5 {
-        (2.0 * u).powf(1.0 / (ETA + 1.0))
-    } else {
-        (1.0 / (2.0 * (1.0 - u))).powf(1.0 / (ETA + 1.0))
+    let spread = |beta: f64| {
+        let alpha = 2.0 - beta.powf(-(ETA + 1.0));
+        if u <= 1.0 / alpha {
+            (u * alpha).powf(1.0 / (ETA + 1.0))
+        } else {
+            (1.0 / (2.0 - u * alpha)).powf(1.0 / (ETA + 1.0))
+        }
     };
-    let c1 = 0.5 * ((1.0 + beta) * a + (1.0 - beta) * b);
-    let c2 = 0.5 * ((1.0 - beta) * a + (1.0 + beta) * b);
-    (c1.clamp(0.0, 1.0), c2.clamp(0.0, 1.0))
+    let q1 = spread(1.0 + 2.0 * lo / (hi - lo));
+    let q2 = spread(1.0 + 2.0 * (1.0 - hi) / (hi - lo));
+    let c1 = (0.5 * ((lo + hi) - q1 * (hi - lo))).clamp(0.0, 1.0);
+    let c2 = (0.5 * ((lo + hi) + q2 * (hi - lo))).clamp(0.0, 1.0);
+    if rng.random::<f64>() < 0.5 {
+        (c2, c1)
+    } else {
+        (c1, c2)
+    }
 }
 
 fn mutate(rng: &mut Xoshiro256PlusPlus, x: f64) -> f64 {

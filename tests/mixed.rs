@@ -1,0 +1,529 @@
+//! Mixed design spaces, baselines and trade-off fronts: known optima of
+//! test functions, the hypervolume on ZDT1 and ZDT2, the warning when the
+//! box excludes a better baseline, encoding round trips, determinism across
+//! thread counts and resume, and clear errors for bad variables.
+
+mod common;
+
+use common::{tmp, vamp};
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use vamp::study::mixed::{search, PointCost};
+use vamp::study::pareto::{self, hypervolume, Nsga2, VectorCost};
+use vamp::study::space::{Level, Point, Space};
+use vamp::study::spec::{Optimiser, Variable};
+use vamp::Model;
+
+/// A categorical choice picks one of two quadratic bowls with different
+/// minima (and different depths); the second is the global one.
+struct TwoBowls {
+    log: Mutex<Vec<(f64, Point)>>,
+}
+
+impl PointCost for TwoBowls {
+    fn cost(&self, _stream: usize, _seq: usize, p: &Point) -> f64 {
+        let x = p.values[1];
+        let c = match p.levels[0] {
+            Level::Choice(0) => (x - 0.2).powi(2) + 1.0,
+            Level::Choice(1) => (x - 0.7).powi(2),
+            l => panic!("unexpected level {l:?}"),
+        };
+        self.log.lock().unwrap().push((c, p.clone()));
+        c
+    }
+}
+
+fn categorical(key: &str, choices: &[&str]) -> Variable {
+    Variable {
+        choices: Some(
+            choices
+                .iter()
+                .map(|c| toml::Value::String(c.to_string()))
+                .collect(),
+        ),
+        ..Variable::numeric(key, f64::NAN, f64::NAN, false)
+    }
+}
+
+#[test]
+fn each_combination_is_searched_and_the_global_optimum_found() {
+    let vars = vec![
+        categorical("controller.kind", &["none", "range-threshold"]),
+        Variable::numeric("mechanism.l2", 0.0, 1.0, false),
+    ];
+    let space = Space::new(&vars, &Model::default()).unwrap();
+    for method in ["particle-swarm", "nelder-mead", "brent"] {
+        let f = TwoBowls {
+            log: Mutex::default(),
+        };
+        let op: Optimiser = toml::from_str(&format!("method = \"{method}\"")).unwrap();
+        let s = search(&space, &f, &op, 400, 4);
+        assert_eq!(s.strategy, "per-combination");
+        assert_eq!(s.combinations.len(), 2);
+        let log = f.log.into_inner().unwrap();
+        let (best, p) = log
+            .iter()
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+            .unwrap()
+            .clone();
+        assert_eq!(p.levels[0], Level::Choice(1), "{method}");
+        assert!(
+            (p.values[1] - 0.7).abs() < 1e-3,
+            "{method}: x = {}",
+            p.values[1]
+        );
+        assert!(best < 1e-6, "{method}: {best}");
+        // and the other combination's own best is its own bowl's minimum
+        let other = log
+            .iter()
+            .filter(|(_, p)| p.levels[0] == Level::Choice(0))
+            .map(|(c, p)| (*c, p.values[1]))
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+            .unwrap();
+        assert!((other.1 - 0.2).abs() < 1e-3, "{method}: {other:?}");
+    }
+}
+
+#[test]
+fn many_combinations_use_the_relaxed_swarm_and_still_find_the_optimum() {
+    let vars = vec![
+        categorical("controller.kind", &["none", "range-threshold"]),
+        Variable::numeric("mechanism.l2", 0.0, 1.0, false),
+    ];
+    let space = Space::new(&vars, &Model::default()).unwrap();
+    let f = TwoBowls {
+        log: Mutex::default(),
+    };
+    let op: Optimiser = toml::from_str("max_combinations = 1\nparticles = 16").unwrap();
+    let s = search(&space, &f, &op, 400, 9);
+    assert_eq!(s.strategy, "relaxed particle swarm");
+    let log = f.log.into_inner().unwrap();
+    let (best, p) = log
+        .iter()
+        .min_by(|a, b| a.0.total_cmp(&b.0))
+        .unwrap()
+        .clone();
+    assert_eq!(p.levels[0], Level::Choice(1));
+    assert!(best < 1e-4, "{best} at {:?}", p.values);
+}
+
+#[test]
+fn conditions_collapse_inactive_variables() {
+    let mut threshold = Variable::numeric("controller.threshold", 0.02, 1.0, false);
+    threshold.when = Some("controller.kind=range-threshold".into());
+    let vars = vec![
+        categorical("controller.kind", &["none", "range-threshold"]),
+        threshold,
+        Variable {
+            integer: true,
+            ..Variable::numeric("mechanism.attach_node", 3.0, 6.0, false)
+        },
+    ];
+    let space = Space::new(&vars, &Model::default()).unwrap();
+    let combos = space.combinations();
+    assert_eq!(combos.len(), 2);
+    // without the controller, only the node is searched; with it, both
+    assert_eq!(space.numeric_dims(&combos[0]), vec![2]);
+    assert_eq!(space.numeric_dims(&combos[1]), vec![1, 2]);
+    let off = space.point(&combos[0], &[0.5]);
+    assert_eq!(off.levels[1], Level::Inactive);
+    let sets = space.sets(&off);
+    assert_eq!(
+        sets,
+        vec!["controller.kind=none", "mechanism.attach_node=5"]
+    );
+}
+
+/// ZDT1 and ZDT2 (30 variables): f1 = x1, g = 1 + 9 mean(x2..), f2 = g h.
+struct Zdt(u8);
+
+impl VectorCost for Zdt {
+    fn evaluate(&self, _seq: usize, x: &[f64]) -> (Vec<f64>, f64) {
+        let f1 = x[0];
+        let g = 1.0 + 9.0 * x[1..].iter().sum::<f64>() / (x.len() - 1) as f64;
+        let h = match self.0 {
+            1 => 1.0 - (f1 / g).sqrt(),
+            _ => 1.0 - (f1 / g).powi(2),
+        };
+        (vec![f1, g * h], 0.0)
+    }
+}
+
+#[test]
+fn nsga2_reaches_95_percent_of_the_true_hypervolume_on_zdt1_and_zdt2() {
+    // budget: population 100, 20,000 evaluations
+    let reference = [1.1, 1.1];
+    for (k, true_front) in [
+        (1u8, (|f: f64| 1.0 - f.sqrt()) as fn(f64) -> f64),
+        (2, |f: f64| 1.0 - f * f),
+    ] {
+        let dense: Vec<Vec<f64>> = (0..=20_000)
+            .map(|i| {
+                let f = i as f64 / 20_000.0;
+                vec![f, true_front(f)]
+            })
+            .collect();
+        let exact = hypervolume(&dense, &reference);
+        let all = pareto::run(
+            &Zdt(k),
+            30,
+            &Nsga2 {
+                population: 100,
+                budget: 20_000,
+                seed: 11,
+            },
+        );
+        let front: Vec<Vec<f64>> = pareto::non_dominated(&all)
+            .into_iter()
+            .map(|i| all[i].objectives.clone())
+            .collect();
+        let hv = hypervolume(&front, &reference);
+        assert!(hv >= 0.95 * exact, "ZDT{k}: hypervolume {hv} of {exact}");
+        assert!(
+            hv <= exact * (1.0 + 1e-9),
+            "ZDT{k}: {hv} above the true {exact}"
+        );
+    }
+}
+
+#[test]
+fn hypervolume_of_known_sets() {
+    let r = [1.0, 1.0];
+    assert!((hypervolume(&[vec![0.5, 0.5]], &r) - 0.25).abs() < 1e-15);
+    assert!((hypervolume(&[vec![0.0, 0.5], vec![0.5, 0.0]], &r) - 0.75).abs() < 1e-15);
+    // a dominated point adds nothing
+    assert!((hypervolume(&[vec![0.5, 0.5], vec![0.6, 0.6]], &r) - 0.25).abs() < 1e-15);
+    let r3 = [1.0, 1.0, 1.0];
+    assert!((hypervolume(&[vec![0.5, 0.5, 0.5]], &r3) - 0.125).abs() < 1e-15);
+    let two = hypervolume(&[vec![0.0, 0.5, 0.5], vec![0.5, 0.0, 0.0]], &r3);
+    // union of boxes 1 x 0.5 x 0.5 and 0.5 x 1 x 1, overlap 0.5 x 0.5 x 0.5
+    assert!((two - (0.25 + 0.5 - 0.125)).abs() < 1e-15, "{two}");
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+const MIXED: &str = r#"
+[study]
+name = "mixed"
+seed = 5
+budget = 30
+
+[base]
+case = "inertial-control"
+set = ["simulation.duration=2"]
+
+[[variable]]
+key = "controller.kind"
+choices = ["none", "range-threshold"]
+
+[[variable]]
+key = "generator.resistance"
+choices = ["open", "range"]
+min = 1.0
+max = 50.0
+log = true
+
+[[variable]]
+key = "controller.threshold"
+min = 0.05
+max = 0.5
+when = "controller.kind=range-threshold"
+
+[[variable]]
+key = "initial.force_node"
+min = 3
+max = 5
+integer = true
+
+[objective]
+robust = "none"
+
+[optimiser]
+particles = 4
+"#;
+
+fn strip_times(csv: &str) -> String {
+    // drop the wall-time column (second to last)
+    csv.lines()
+        .map(|l| {
+            let mut f: Vec<&str> = l.split(',').collect();
+            let n = f.len();
+            if n >= 2 {
+                f.remove(n - 2);
+            }
+            f.join(",")
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+#[test]
+fn a_mixed_study_round_trips_through_journal_and_best_toml_and_is_deterministic() {
+    let dir = tmp("mixed");
+    let study = write(&dir, "mixed.toml", MIXED);
+    let run = |out: &Path, threads: &str, resume: bool| {
+        let mut args = vec![
+            "optimise",
+            study.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--threads",
+            threads,
+            "--quiet",
+        ];
+        if resume {
+            args.push("--resume");
+        }
+        let (code, out, err) = vamp(&args);
+        assert_eq!(code, 0, "{out}\n{err}");
+        out
+    };
+    let one = dir.join("one");
+    let two = dir.join("two");
+    run(&one, "1", false);
+    run(&two, "2", false);
+    let read = |d: &Path, f: &str| std::fs::read_to_string(d.join(f)).unwrap();
+    let model_of = |d: &Path, f: &str| Model::from_toml_str(&read(d, f)).unwrap();
+    assert_eq!(
+        strip_times(&read(&one, "evaluations.csv")),
+        strip_times(&read(&two, "evaluations.csv"))
+    );
+    assert_eq!(model_of(&one, "best.toml"), model_of(&two, "best.toml"));
+    // 4 combinations: (none | threshold) x (open | range)
+    let best: serde_json::Value = serde_json::from_str(&read(&one, "best.json")).unwrap();
+    assert_eq!(best["combinations"].as_array().unwrap().len(), 4);
+    // choices, integers and inactive variables as a person reads them
+    let csv = read(&one, "evaluations.csv");
+    assert!(csv.lines().skip(1).any(|l| l.contains(",open,")), "{csv}");
+    assert!(csv
+        .lines()
+        .skip(1)
+        .any(|l| l.split(',').nth(2) == Some("none")));
+    for l in csv.lines().skip(1) {
+        let f: Vec<&str> = l.split(',').collect();
+        assert!(["3", "4", "5"].contains(&f[5]), "force node {}", f[5]);
+        if f[2] == "none" {
+            assert_eq!(f[4], "", "threshold inactive without the controller: {l}");
+        }
+    }
+    // best.toml reruns, and is the design the report names
+    let model = Model::from_toml_str(&read(&one, "best.toml")).unwrap();
+    let vars = &best["best"]["variables"];
+    let kind = vars["controller.kind"].as_str().unwrap();
+    assert_eq!(
+        serde_json::to_value(model.controller.kind)
+            .unwrap()
+            .as_str()
+            .unwrap(),
+        kind
+    );
+    assert_eq!(
+        model.initial.force_node as i64,
+        vars["initial.force_node"].as_i64().unwrap()
+    );
+    // a resume answers every evaluation from the journal and reproduces the files
+    let resumed = run(&one, "2", true);
+    assert!(resumed.contains(" 0 simulations)"), "{resumed}");
+    assert_eq!(model_of(&one, "best.toml"), model_of(&two, "best.toml"));
+    // designs that differ only in inactive variables were simulated once
+    let journal = read(&one, "journal.jsonl");
+    let keys: Vec<String> = journal
+        .lines()
+        .filter_map(|l| serde_json::from_str::<serde_json::Value>(l).ok())
+        .map(|v| v["key"].as_str().unwrap().to_string())
+        .collect();
+    let mut unique = keys.clone();
+    unique.sort();
+    unique.dedup();
+    assert_eq!(keys.len(), unique.len(), "a model journaled twice");
+}
+
+#[test]
+fn a_box_that_excludes_a_better_baseline_gets_the_warning() {
+    let dir = tmp("box");
+    // the inertial dyad under control, the arm length boxed into a poor
+    // corner; the base's own arm length and the controller off are outside
+    let study = write(
+        &dir,
+        "box.toml",
+        r#"
+[study]
+name = "box"
+seed = 2
+budget = 12
+
+[base]
+case = "inertial-control"
+set = ["simulation.duration=4"]
+
+[[variable]]
+key = "mechanism.l2"
+min = 0.2315
+max = 0.2320
+
+[objective]
+robust = "none"
+
+[optimiser]
+method = "golden-section"
+"#,
+    );
+    let out = dir.join("out");
+    let (code, stdout, err) = vamp(&[
+        "optimise",
+        study.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let first = stdout.lines().next().unwrap();
+    assert!(first.starts_with("WARNING"), "{stdout}");
+    assert!(first.contains("the box excluded it"), "{first}");
+    let readme = std::fs::read_to_string(out.join("README.md")).unwrap();
+    assert!(
+        readme.lines().nth(2).unwrap().contains("WARNING"),
+        "{readme}"
+    );
+}
+
+#[test]
+fn bad_mixed_variables_get_clear_errors() {
+    let dir = tmp("bad");
+    let cases: &[(&str, &[&str])] = &[
+        (
+            "[[variable]]\nkey = \"controller.kind\"\nchoices = [\"none\", \"sometimes\"]",
+            &["controller.kind", "sometimes", "choices"],
+        ),
+        (
+            "[[variable]]\nkey = \"mechanism.l2\"\nmin = 0.21\nmax = 0.23\nwhen = \"no.such=1\"",
+            &["when", "no.such", "not a variable"],
+        ),
+        (
+            "[[variable]]\nkey = \"controller.kind\"\nchoices = [\"none\", \"range-threshold\"]\n[[variable]]\nkey = \"controller.threshold\"\nmin = 0.1\nmax = 0.3\nwhen = \"controller.kind=always\"",
+            &["when", "always", "not one of the choices"],
+        ),
+        (
+            "[[variable]]\nkey = \"mechanism.l2\"\nmin = 0.21\nmax = 0.23\ninteger = true",
+            &["integer", "mechanism.l2", "real values"],
+        ),
+        (
+            "[[variable]]\nkey = \"mechanism.l2\"\nmin = 0.21\nmax = 0.23\n[objective]\nscores = [\"decay_rate_energy\", \"peak_current_a\"]\nsenses = [\"maximise\"]",
+            &["objective.senses", "conflicts", "one sense per score"],
+        ),
+        (
+            "[[variable]]\nkey = \"mechanism.l2\"\nmin = 0.21\nmax = 0.23\n[objective]\nscores = [\"decay_rate_energy\", \"no_such_score\"]\nsenses = [\"maximise\", \"minimise\"]",
+            &["objective.scores[1]", "no_such_score"],
+        ),
+    ];
+    for (i, (vars, words)) in cases.iter().enumerate() {
+        let text = format!(
+            "[study]\nname = \"bad\"\nbudget = 4\n[base]\ncase = \"inertial-control\"\n{vars}\n"
+        );
+        let study = write(&dir, &format!("bad{i}.toml"), &text);
+        let out = dir.join(format!("out{i}"));
+        let (code, _, err) = vamp(&[
+            "optimise",
+            study.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(code, 2, "case {i}: {err}");
+        assert!(!err.contains("panicked"), "{err}");
+        for w in *words {
+            assert!(
+                err.contains(w),
+                "case {i}: `{}` does not mention `{w}`",
+                err.trim()
+            );
+        }
+    }
+}
+
+#[test]
+fn a_front_study_is_deterministic_and_resumes() {
+    let dir = tmp("front");
+    let study = write(
+        &dir,
+        "front.toml",
+        r#"
+[study]
+name = "front"
+seed = 4
+budget = 24
+
+[base]
+case = "inertial-resistor"
+set = ["simulation.duration=2"]
+
+[[variable]]
+key = "generator.resistance"
+min = 0.1
+max = 50.0
+log = true
+
+[[variable]]
+key = "mechanism.l2"
+min = 0.2205
+max = 0.2320
+
+[objective]
+scores = ["decay_rate_energy", "peak_current_a"]
+senses = ["maximise", "minimise"]
+
+[optimiser]
+population = 8
+"#,
+    );
+    let run = |out: &Path, threads: &str, resume: bool| {
+        let mut args = vec![
+            "optimise",
+            study.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--threads",
+            threads,
+            "--quiet",
+        ];
+        if resume {
+            args.push("--resume");
+        }
+        let (code, o, e) = vamp(&args);
+        assert_eq!(code, 0, "{o}\n{e}");
+    };
+    let (a, b) = (dir.join("a"), dir.join("b"));
+    run(&a, "1", false);
+    run(&b, "2", false);
+    let read = |d: &Path, f: &str| std::fs::read_to_string(d.join(f)).unwrap();
+    let model_of = |d: &Path, f: &str| Model::from_toml_str(&read(d, f)).unwrap();
+    assert_eq!(read(&a, "pareto.csv"), read(&b, "pareto.csv"));
+    assert_eq!(model_of(&a, "knee.toml"), model_of(&b, "knee.toml"));
+    run(&a, "2", true);
+    assert_eq!(read(&a, "pareto.csv"), read(&b, "pareto.csv"));
+    let j: serde_json::Value = serde_json::from_str(&read(&a, "pareto.json")).unwrap();
+    assert!(j["hypervolume"].as_f64().unwrap() > 0.0);
+    assert_eq!(j["hypervolume_reference"].as_array().unwrap().len(), 2);
+    // every row of the front is non-dominated among the front
+    let rows: Vec<(f64, f64)> = read(&a, "pareto.csv")
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            (f[2].parse().unwrap(), f[3].parse().unwrap())
+        })
+        .collect();
+    for (i, p) in rows.iter().enumerate() {
+        for (j, q) in rows.iter().enumerate() {
+            if i != j {
+                assert!(
+                    !(q.0 >= p.0 && q.1 <= p.1 && q != p),
+                    "{q:?} dominates {p:?}"
+                );
+            }
+        }
+    }
+}
