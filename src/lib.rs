@@ -22,6 +22,7 @@ pub mod config;
 pub mod control;
 pub mod model;
 pub mod paper;
+pub mod provenance;
 pub mod report;
 pub mod sim;
 pub mod study;
