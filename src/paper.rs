@@ -552,11 +552,7 @@ fn decay_reason(
 }
 
 fn status_word(s: Status) -> &'static str {
-    match s {
-        Status::Ok => "ok",
-        Status::Limit => "limit",
-        Status::Diverged => "diverged",
-    }
+    s.name()
 }
 
 /// The paper's second claim: the inertial mechanism lowers the frequency.

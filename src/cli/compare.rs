@@ -220,6 +220,10 @@ fn run_variant(
                 start_objective: start_eval.and_then(|e| e.objective),
                 evaluations: records.len(),
                 infeasible: records.iter().filter(|r| !r.eval.feasible).count(),
+                timeouts: records
+                    .iter()
+                    .filter(|r| r.eval.status == "timeout")
+                    .count(),
                 reused: records.iter().filter(|r| r.reused).count(),
                 stopped,
             };

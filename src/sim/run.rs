@@ -37,6 +37,22 @@ pub enum Status {
     Limit,
     /// The integration broke down (non-finite state, step size underflow, step budget).
     Diverged,
+    /// Stopped by the caller's wall-clock limit (`RunOptions::wall_limit_s`):
+    /// says nothing about the design, and a study never records it as a
+    /// result (a resume runs it again).
+    Timeout,
+}
+
+impl Status {
+    /// The status as the outputs spell it: "ok", "limit", "diverged", "timeout".
+    pub fn name(self) -> &'static str {
+        match self {
+            Status::Ok => "ok",
+            Status::Limit => "limit",
+            Status::Diverged => "diverged",
+            Status::Timeout => "timeout",
+        }
+    }
 }
 
 /// The uniform output grid, one entry per row of `timeseries.csv`.
@@ -158,7 +174,7 @@ pub struct Run {
 /// Options that are not part of the model (they do not change the physics).
 #[derive(Debug, Clone, Copy, Default)]
 pub struct RunOptions {
-    /// Stop with status "diverged" after this much wall time, s.
+    /// Stop with status "timeout" after this much wall time, s.
     pub wall_limit_s: Option<f64>,
 }
 
@@ -559,7 +575,7 @@ impl Driver {
             if let Some(limit) = opts.wall_limit_s {
                 if (self.steps + self.rejected) % 64 == 0 && start.elapsed().as_secs_f64() > limit {
                     self.fail(
-                        Status::Diverged,
+                        Status::Timeout,
                         format!(
                             "wall-clock limit of {limit} s exceeded at t = {:.6} s",
                             self.t

@@ -59,6 +59,11 @@ use std::time::Instant;
 /// The cost of a set of assumptions the model rejects.
 pub const INVALID_COST: f64 = 1000.0;
 
+/// Why a set of assumptions has no result: an inner simulation ran out of
+/// the wall-clock limit (status "timeout", never journaled).
+pub const TIMED_OUT: &str =
+    "a threshold tuning ran out of the wall-clock limit (evaluation.wall_limit_s)";
+
 /// `[match]`: what counts as reproducing the paper.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -604,7 +609,7 @@ impl<'a> Calibrator<'a> {
         }
         let prefix = format!(
             "vamp {} calibrate\nvariables {}\nmechanisms {}\ntuning {}\nmatch {}\nbase {}\nevaluation {}\n",
-            env!("CARGO_PKG_VERSION"),
+            crate::provenance::FINGERPRINT,
             serde_json::to_string(&spec.variables)?,
             serde_json::to_string(&spec.mechanisms)?,
             serde_json::to_string(&spec.tuning)?,
@@ -673,6 +678,11 @@ impl<'a> Calibrator<'a> {
             let e = cell.get_or_init(|| {
                 computed = true;
                 let e = self.compute(key, &values);
+                // a set whose tunings ran out of the wall-clock limit is
+                // not a result: a resume computes it again
+                if e.status == "timeout" {
+                    return e;
+                }
                 if let Some(j) = self.outer {
                     if let Err(err) = j.append(&e.to_evaluation()) {
                         eprintln!(
@@ -699,7 +709,8 @@ impl<'a> Calibrator<'a> {
     }
 
     /// Each mechanism's inner tuning at a set of assumptions, and the number
-    /// of simulations it ran.
+    /// of simulations it ran; the error [`TIMED_OUT`] when a simulation ran
+    /// out of the wall-clock limit.
     pub fn tunings(
         &self,
         values: &[f64],
@@ -714,7 +725,7 @@ impl<'a> Calibrator<'a> {
                 Ok(m)
             })
             .collect::<Result<_, String>>()?;
-        let out: Vec<(super::thresholds::Tuned, usize)> = models
+        let out: Vec<(super::thresholds::Tuned, usize, bool)> = models
             .into_par_iter()
             .zip(self.spec.mechanisms.par_iter())
             .map(|(m, entry)| {
@@ -729,17 +740,21 @@ impl<'a> Calibrator<'a> {
                     self.spec.study.seed,
                     1,
                 );
-                let sims = ev
-                    .records()
+                let records = ev.records();
+                let sims = records
                     .iter()
                     .filter(|r| !r.reused)
                     .map(|r| r.eval.simulations)
                     .sum();
-                (t, sims)
+                let timed_out = records.iter().any(|r| r.eval.status == "timeout");
+                (t, sims, timed_out)
             })
             .collect();
-        let sims = out.iter().map(|(_, s)| s).sum();
-        Ok((out.into_iter().map(|(t, _)| t).collect(), sims))
+        if out.iter().any(|(_, _, timed_out)| *timed_out) {
+            return Err(TIMED_OUT.into());
+        }
+        let sims = out.iter().map(|(_, s, _)| s).sum();
+        Ok((out.into_iter().map(|(t, _, _)| t).collect(), sims))
     }
 
     /// The six cases run at a set of assumptions, as the claims need them.
@@ -782,6 +797,12 @@ impl<'a> Calibrator<'a> {
         let (tunings, outcomes) = rayon::join(|| self.tunings(values), || self.outcomes(values));
         let (tunings, sims) = match tunings {
             Ok(t) => t,
+            Err(e) if e == TIMED_OUT => {
+                return OuterEval {
+                    status: "timeout".into(),
+                    ..invalid(e)
+                }
+            }
             Err(e) => return invalid(e),
         };
         let outcomes = match outcomes {

@@ -318,6 +318,9 @@ pub struct Reoptimised {
     pub start_objective: Option<f64>,
     pub evaluations: usize,
     pub infeasible: usize,
+    /// Of the infeasible, those stopped by the wall-clock limit (status
+    /// "timeout": not journaled, run again by a resume).
+    pub timeouts: usize,
     /// Answered from the journal (or an identical earlier request).
     pub reused: usize,
     /// Why each optimiser stream stopped.
@@ -329,7 +332,7 @@ pub struct Reoptimised {
 pub struct Outcome {
     pub name: String,
     pub about: String,
-    /// "ok", "limit", "diverged", or "invalid" (the run could not start).
+    /// "ok", "limit", "diverged", "timeout", or "invalid" (the run could not start).
     pub status: String,
     /// Why the run did not reach its end time (or could not start).
     pub reason: Option<String>,

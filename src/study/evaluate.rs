@@ -38,7 +38,9 @@ pub struct Evaluation {
     pub key: String,
     /// Variable values, in study order (physical units).
     pub values: Vec<f64>,
-    /// "ok", "limit", "diverged" or "invalid" (of the nominal run).
+    /// "ok", "limit", "diverged" or "invalid" (of the nominal run), or
+    /// "timeout" when the nominal run or an ensemble member ran out of the
+    /// study's wall-clock limit: not a result, never journaled.
     pub status: String,
     /// Why the design is infeasible, in words.
     pub reason: Option<String>,
@@ -100,14 +102,6 @@ pub fn score_of(s: &Summary, name: &str) -> Option<f64> {
     }
 }
 
-fn status_name(s: Status) -> &'static str {
-    match s {
-        Status::Ok => "ok",
-        Status::Limit => "limit",
-        Status::Diverged => "diverged",
-    }
-}
-
 /// Evaluates designs of one study, with its journal and log.
 pub struct Evaluator<'a> {
     pub spec: &'a StudySpec,
@@ -122,8 +116,21 @@ pub struct Evaluator<'a> {
 }
 
 impl<'a> Evaluator<'a> {
-    /// An evaluator for `spec` over `base`, journaling to `journal`.
+    /// An evaluator for `spec` over `base`, journaling to `journal`; its
+    /// journal keys name this build's physics fingerprint.
     pub fn new(spec: &'a StudySpec, base: Model, journal: Option<&'a Journal>) -> Evaluator<'a> {
+        Evaluator::for_code(spec, base, journal, crate::provenance::FINGERPRINT)
+    }
+
+    /// As [`Evaluator::new`], with the journal keys naming `code` instead of
+    /// this build's fingerprint: every key changes with it, so a journal
+    /// written by other code answers nothing.
+    pub fn for_code(
+        spec: &'a StudySpec,
+        base: Model,
+        journal: Option<&'a Journal>,
+        code: &str,
+    ) -> Evaluator<'a> {
         let n = spec.members();
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(spec.study.seed ^ 0x9e37_79b9_7f4a_7c15);
         let factors = &spec.objective.amplitude_factors;
@@ -145,8 +152,7 @@ impl<'a> Evaluator<'a> {
             })
             .collect();
         let prefix = format!(
-            "vamp {}\nobjective {}\nrobust {:?}\nmembers {}\nconstraints {}\npenalty {}\nwall {}\n",
-            env!("CARGO_PKG_VERSION"),
+            "vamp {code}\nobjective {}\nrobust {:?}\nmembers {}\nconstraints {}\npenalty {}\nwall {}\n",
             serde_json::to_string(&spec.objective).unwrap_or_default(),
             spec.robust(),
             serde_json::to_string(&members).unwrap_or_default(),
@@ -285,6 +291,11 @@ impl<'a> Evaluator<'a> {
             })
             .collect();
         let e = self.judge(key, values, &runs, start.elapsed().as_secs_f64());
+        // a run stopped by the wall-clock limit says nothing about the
+        // design: keep it out of the journal, so that a resume runs it again
+        if e.status == "timeout" {
+            return e;
+        }
         if let Some(j) = self.journal {
             if let Err(err) = j.append(&e) {
                 eprintln!(
@@ -308,7 +319,7 @@ impl<'a> Evaluator<'a> {
         let obj = &spec.objective.score;
         let mut violation = 0.0;
         let mut reasons: Vec<String> = Vec::new();
-        let (status, scores, limit_time, nominal) = match &runs[0] {
+        let (mut status, scores, limit_time, nominal) = match &runs[0] {
             Ok(s) => {
                 let scores: BTreeMap<String, Option<f64>> = super::spec::SCORES
                     .iter()
@@ -329,9 +340,15 @@ impl<'a> Evaluator<'a> {
                         violation += 2.0;
                         reasons.push(s.reason.clone().unwrap_or_else(|| "diverged".into()));
                     }
+                    Status::Timeout => {
+                        // unknown, not bad: the optimiser is told what a
+                        // divergence costs, and the record is not kept
+                        violation += 2.0;
+                        reasons.push(s.reason.clone().unwrap_or_else(|| "timed out".into()));
+                    }
                 }
                 (
-                    status_name(s.status).to_string(),
+                    s.status.name().to_string(),
                     scores,
                     s.limit_time,
                     score_of(s, obj),
@@ -380,6 +397,10 @@ impl<'a> Evaluator<'a> {
             let mut failed = 0;
             for r in &runs[1..] {
                 match r {
+                    Ok(s) if s.status == Status::Timeout => {
+                        failed += 1;
+                        status = "timeout".into();
+                    }
                     Ok(s) if s.status == Status::Ok => match score_of(s, obj) {
                         Some(v) => vals.push(v),
                         None => failed += 1,

@@ -852,7 +852,7 @@ pub fn tune(
 pub struct SweepRow {
     /// rad
     pub threshold: f64,
-    /// Of the nominal run: "ok", "limit", "diverged" or "invalid".
+    /// Of the nominal run: "ok", "limit", "diverged", "timeout" or "invalid".
     pub status: String,
     /// Time the nominal run hit the hard limit, s.
     pub limit_time: Option<f64>,
@@ -932,12 +932,7 @@ impl ExplainRun {
         ExplainRun {
             label: label.into(),
             threshold,
-            status: match s.status {
-                crate::sim::Status::Ok => "ok",
-                crate::sim::Status::Limit => "limit",
-                crate::sim::Status::Diverged => "diverged",
-            }
-            .into(),
+            status: s.status.name().into(),
             decay_rate_energy: s.decay_rate_energy,
             ramps: s.ramp_starts.len(),
             first_ramp: s.ramp_starts.first().copied(),
