@@ -1,9 +1,18 @@
 use clap::Parser;
+use std::io::Write;
 
 fn main() {
     let cli = vamp::cli::Cli::parse();
     if let Err(e) = vamp::cli::run(cli) {
-        eprintln!("error: {e:#}");
-        std::process::exit(2);
+        let code = match e.downcast_ref::<vamp::cli::output::StdoutError>() {
+            // the reader of our output went away: stop quietly, as Unix tools do
+            Some(s) if s.is_broken_pipe() => std::process::exit(0),
+            // a full or unwritable device behind standard output
+            Some(_) => 1,
+            None => 2,
+        };
+        // never panic, even when standard error is gone too
+        let _ = writeln!(std::io::stderr(), "error: {e:#}");
+        std::process::exit(code);
     }
 }

@@ -209,7 +209,8 @@ fn the_same_seed_gives_the_same_best_with_one_and_two_threads() {
             "--quiet",
         ]);
         assert_eq!(code, 0, "{err}");
-        bests.push(std::fs::read_to_string(out.join("best.json")).unwrap());
+        // the command lines differ (--threads, --out), nothing else may
+        bests.push(common::stable_json(&out.join("best.json"), &["command"]));
     }
     assert_eq!(bests[0], bests[1]);
 }
@@ -316,8 +317,8 @@ fn a_killed_study_resumes_without_losing_or_repeating_evaluations() {
     );
     assert_eq!(resumed_keys, keys(full.join("journal.jsonl")));
     assert_eq!(
-        std::fs::read_to_string(out.join("best.json")).unwrap(),
-        std::fs::read_to_string(full.join("best.json")).unwrap()
+        common::stable_json(&out.join("best.json"), &["command"]),
+        common::stable_json(&full.join("best.json"), &["command"])
     );
 }
 

@@ -96,7 +96,8 @@ pub fn compare(file: &Path, out: &Path, args: &CompareArgs) -> Result<()> {
         },
     );
     let path = out.join("README.md");
-    std::fs::write(&path, readme).with_context(|| format!("cannot write {}", path.display()))?;
+    super::files::write_atomic(&path, readme)
+        .with_context(|| format!("cannot write {}", path.display()))?;
     let report = json!({
         "comparison": spec,
         "ranking": order.iter().map(|&i| outcomes[i].name.clone()).collect::<Vec<_>>(),
@@ -107,13 +108,10 @@ pub fn compare(file: &Path, out: &Path, args: &CompareArgs) -> Result<()> {
             "simulations_run": simulations,
         },
     });
-    std::fs::write(
-        out.join("comparison.json"),
-        serde_json::to_string_pretty(&report)? + "\n",
-    )?;
+    super::files::write_json(&out.join("comparison.json"), &report, None)?;
     write_table_csv(&out.join("table.csv"), &spec, &outcomes, &order)?;
 
-    println!(
+    crate::outln!(
         "{}: {} variants, {} simulations in {:.1} s on {} threads",
         spec.comparison.name,
         outcomes.len(),
@@ -142,9 +140,9 @@ pub fn compare(file: &Path, out: &Path, args: &CompareArgs) -> Result<()> {
                 o.reason.clone().unwrap_or_else(|| "no decay rate".into())
             ),
         };
-        println!("{place} {:<24} {what}", o.name);
+        crate::outln!("{place} {:<24} {what}", o.name);
     }
-    println!("results in {}", out.display());
+    crate::outln!("results in {}", out.display());
     Ok(())
 }
 
@@ -233,7 +231,7 @@ fn run_variant(
     if spec.reoptimise.is_none() {
         pb.inc(1);
     }
-    std::fs::write(dir.join("model.toml"), model.to_toml_string())?;
+    super::files::write_atomic(dir.join("model.toml"), model.to_toml_string())?;
     let run = simulate(&model);
     simulations += 1;
     let modes = modal_analysis(&model);
@@ -260,16 +258,10 @@ fn run_variant(
         Err(e) => (None, Some(e.to_string()), None),
     };
     if let Some(s) = &summary {
-        std::fs::write(
-            dir.join("summary.json"),
-            serde_json::to_string_pretty(s)? + "\n",
-        )?;
+        super::files::write_json(&dir.join("summary.json"), s, None)?;
     }
     if let Ok(m) = &modes {
-        std::fs::write(
-            dir.join("modes.json"),
-            serde_json::to_string_pretty(m)? + "\n",
-        )?;
+        super::files::write_json(&dir.join("modes.json"), m, None)?;
     }
     let outcome = Outcome {
         name: v.name.clone(),
@@ -466,8 +458,7 @@ fn write_table_csv(
     outcomes: &[Outcome],
     order: &[usize],
 ) -> Result<()> {
-    let mut w =
-        csv::Writer::from_path(path).with_context(|| format!("cannot write {}", path.display()))?;
+    let mut w = super::files::csv_writer(path)?;
     let vars: Vec<String> = spec
         .reoptimise
         .iter()
@@ -533,7 +524,7 @@ fn write_table_csv(
         row.push(o.reason.clone().unwrap_or_default());
         w.write_record(&row)?;
     }
-    w.flush()?;
+    super::files::finish_csv(w)?;
     Ok(())
 }
 

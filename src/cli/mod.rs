@@ -2,6 +2,7 @@
 //! from files and results written to disk.
 
 pub mod compare;
+pub mod files;
 pub mod optimise;
 pub mod output;
 pub mod paper;
@@ -194,8 +195,30 @@ pub fn overlay_file(base: &Model, path: &Path) -> Result<Model> {
         .with_context(|| format!("in model file {}", path.display()))
 }
 
-/// Run the command line.
+impl Command {
+    /// The output folder the command writes into, if it writes one.
+    pub fn out(&self) -> Option<&Path> {
+        match self {
+            Command::Simulate { out, .. }
+            | Command::Optimise { out, .. }
+            | Command::Thresholds { out, .. }
+            | Command::Calibrate { out, .. }
+            | Command::Compare { out, .. }
+            | Command::Sensitivity { out, .. }
+            | Command::Paper { out } => Some(out),
+            Command::Modes { .. } | Command::Cases => None,
+        }
+    }
+}
+
+/// Run the command line. A command that writes into `--out` holds the
+/// folder's lock ([`files::OutLock`]) until it returns, so two vamps never
+/// write into one folder at once.
 pub fn run(cli: Cli) -> Result<()> {
+    let _lock = match cli.command.out() {
+        Some(out) => Some(files::OutLock::acquire(out)?),
+        None => None,
+    };
     match cli.command {
         Command::Simulate { model, out } => {
             let m = model.load()?;
@@ -219,9 +242,9 @@ pub fn run(cli: Cli) -> Result<()> {
             let m = model.load()?;
             let rep = crate::sim::modal_analysis(&m)?;
             if json {
-                println!("{}", serde_json::to_string_pretty(&rep)?);
+                crate::outln!("{}", serde_json::to_string_pretty(&rep)?);
             } else {
-                print!("{}", output::modes_table(&rep));
+                output::say(&output::modes_table(&rep))?;
             }
             Ok(())
         }
@@ -311,7 +334,7 @@ pub fn run(cli: Cli) -> Result<()> {
         ),
         Command::Cases => {
             for c in CASES {
-                println!("{:<24} {}", c.name, c.about);
+                crate::outln!("{:<24} {}", c.name, c.about);
             }
             Ok(())
         }

@@ -9,7 +9,6 @@ use crate::study::{optimise, Journal, StudySpec};
 use anyhow::{bail, Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::json;
-use std::io::Write;
 use std::path::Path;
 use std::sync::Mutex;
 use std::time::Instant;
@@ -104,6 +103,10 @@ pub fn optimise(study: &Path, out: &Path, args: &OptimiseArgs) -> Result<()> {
     write_evaluations(&out.join("evaluations.csv"), &spec, &records)?;
     let best = optimise::best(&records);
     let failures = records.iter().filter(|r| !r.eval.feasible).count();
+    let timeouts = records
+        .iter()
+        .filter(|r| r.eval.status == "timeout")
+        .count();
     let reused = records.iter().filter(|r| r.reused).count();
     let simulations: usize = records
         .iter()
@@ -116,6 +119,7 @@ pub fn optimise(study: &Path, out: &Path, args: &OptimiseArgs) -> Result<()> {
         "study": spec,
         "evaluations": records.len(),
         "infeasible": failures,
+        "timeouts": timeouts,
         "stopped": stops,
         "base": {
             "objective_nominal": base_score,
@@ -140,7 +144,7 @@ pub fn optimise(study: &Path, out: &Path, args: &OptimiseArgs) -> Result<()> {
             "evaluation": { "stream": b.stream, "seq": b.seq },
         });
         report["model"] = serde_json::to_value(&model)?;
-        std::fs::write(
+        super::files::write_atomic(
             out.join("best.toml"),
             format!(
                 "# best design of study `{}` (vamp optimise); rerun with\n# vamp simulate --config {}\n{}",
@@ -153,10 +157,7 @@ pub fn optimise(study: &Path, out: &Path, args: &OptimiseArgs) -> Result<()> {
         write_figure(out, "best_vs_base", &comparison(&base_run, &best_run))?;
     }
     write_figure(out, "convergence", &convergence(&spec, &records))?;
-    std::fs::write(
-        out.join("best.json"),
-        serde_json::to_string_pretty(&report)? + "\n",
-    )?;
+    super::files::write_json(&out.join("best.json"), &report, Some(spec.study.seed))?;
     let stats = json!({
         "wall_time_s": wall,
         "threads": pool.current_num_threads(),
@@ -165,20 +166,18 @@ pub fn optimise(study: &Path, out: &Path, args: &OptimiseArgs) -> Result<()> {
         "simulations_run": simulations,
         "evaluations_per_s": (records.len() - reused) as f64 / wall,
     });
-    std::fs::write(
-        out.join("run.json"),
-        serde_json::to_string_pretty(&stats)? + "\n",
-    )?;
+    super::files::write_json(&out.join("run.json"), &stats, Some(spec.study.seed))?;
     let unit = SCORES
         .iter()
         .find(|(n, _)| *n == spec.objective.score)
         .map_or("", |(_, u)| u);
-    println!(
-        "{}: {} evaluations ({} answered from the journal or an identical request, {} infeasible, {} simulations) in {:.1} s on {} threads",
+    crate::outln!(
+        "{}: {} evaluations ({} answered from the journal or an identical request, {} infeasible, {} timed out, {} simulations) in {:.1} s on {} threads",
         spec.study.name,
         records.len(),
         reused,
         failures,
+        timeouts,
         simulations,
         wall,
         pool.current_num_threads()
@@ -191,7 +190,7 @@ pub fn optimise(study: &Path, out: &Path, args: &OptimiseArgs) -> Result<()> {
                 .zip(&b.eval.values)
                 .map(|(v, x)| format!("{} = {x:.6}", v.key))
                 .collect();
-            println!(
+            crate::outln!(
                 "best {} = {:.5} {unit} (nominal {}, base design {}): {}",
                 spec.objective.score,
                 b.eval.objective.unwrap_or(f64::NAN),
@@ -200,18 +199,18 @@ pub fn optimise(study: &Path, out: &Path, args: &OptimiseArgs) -> Result<()> {
                 vars.join(", ")
             );
         }
-        None => println!(
+        None => crate::outln!(
             "no feasible design found; see {}",
             out.join("evaluations.csv").display()
         ),
     }
-    println!("results in {}", out.display());
+    crate::outln!("results in {}", out.display());
     Ok(())
 }
 
 /// One row per evaluation, in request order.
 pub fn write_evaluations(path: &Path, spec: &StudySpec, records: &[Record]) -> Result<()> {
-    let mut w = std::io::BufWriter::new(std::fs::File::create(path)?);
+    let mut w = super::files::AtomicFile::create(path)?;
     let mut header = vec!["stream".to_string(), "seq".to_string()];
     header.extend(spec.variables.iter().map(|v| v.key.clone()));
     header.extend(
@@ -253,8 +252,7 @@ pub fn write_evaluations(path: &Path, spec: &StudySpec, records: &[Record]) -> R
     }
     csv.flush()?;
     drop(csv);
-    w.flush()?;
-    Ok(())
+    w.commit()
 }
 
 /// Best feasible objective against evaluations.

@@ -8,21 +8,57 @@ use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::Path;
 
-/// Write `timeseries.csv`, `summary.json` and the `model.toml` that produced them.
+/// Standard output could not be written (a closed pipe, a full device).
+#[derive(Debug, thiserror::Error)]
+#[error("cannot write to standard output: {0}")]
+pub struct StdoutError(pub std::io::Error);
+
+impl StdoutError {
+    /// Whether the reader went away (`vamp cases | head -1`): not an error
+    /// for a Unix tool, which then stops quietly.
+    pub fn is_broken_pipe(&self) -> bool {
+        self.0.kind() == std::io::ErrorKind::BrokenPipe
+    }
+}
+
+/// Write `text` to standard output and flush it, never panicking (unlike
+/// `println!`): a failure comes back as a [`StdoutError`].
+pub fn say(text: &str) -> Result<(), StdoutError> {
+    let mut o = std::io::stdout().lock();
+    o.write_all(text.as_bytes())
+        .and_then(|()| o.flush())
+        .map_err(StdoutError)
+}
+
+/// `println!` through [`say`]: `?` passes a failed write on.
+#[macro_export]
+macro_rules! outln {
+    ($($arg:tt)*) => {
+        $crate::cli::output::say(&format!("{}\n", format_args!($($arg)*)))?
+    };
+}
+
+/// Write `timeseries.csv`, `summary.json` and the `model.toml` that produced
+/// them, each atomically; nothing else in `dir` is touched. `summary.json`
+/// carries the provenance and names the time series' units
+/// (`"timeseries": {"file": ..., "units": {column: unit}}`).
 pub fn write_run(dir: &Path, model: &Model, run: &Run) -> Result<()> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     write_series(&dir.join("timeseries.csv"), &run.series)?;
-    let json = serde_json::to_string_pretty(&run.summary)?;
-    std::fs::write(dir.join("summary.json"), json + "\n")?;
-    std::fs::write(dir.join("model.toml"), model.to_toml_string())?;
+    let mut summary = serde_json::to_value(&run.summary)?;
+    let units: serde_json::Map<String, serde_json::Value> = SERIES_UNITS
+        .iter()
+        .map(|(c, u)| (c.to_string(), serde_json::Value::from(*u)))
+        .collect();
+    summary["timeseries"] = serde_json::json!({ "file": "timeseries.csv", "units": units });
+    super::files::write_json(&dir.join("summary.json"), &summary, None)?;
+    super::files::write_atomic(dir.join("model.toml"), model.to_toml_string())?;
     Ok(())
 }
 
 /// Write a time series as CSV with the header of `TimeSeries::HEADER`.
 pub fn write_series(path: &Path, s: &TimeSeries) -> Result<()> {
-    let file =
-        std::fs::File::create(path).with_context(|| format!("cannot write {}", path.display()))?;
-    let mut w = std::io::BufWriter::new(file);
+    let mut w = super::files::AtomicFile::create(path)?;
     writeln!(w, "{}", TimeSeries::HEADER.join(","))?;
     let mut line = String::with_capacity(160);
     for k in 0..s.len() {
@@ -35,9 +71,20 @@ pub fn write_series(path: &Path, s: &TimeSeries) -> Result<()> {
         }
         writeln!(w, "{line}")?;
     }
-    w.flush()?;
-    Ok(())
+    w.commit()
 }
+
+/// The unit of each column of `timeseries.csv` (SI), in header order.
+pub const SERIES_UNITS: [(&str, &str); 8] = [
+    ("t", "s"),
+    ("w_attach", "m"),
+    ("phi1", "rad"),
+    ("phi2", "rad"),
+    ("current", "A"),
+    ("l2", "m"),
+    ("beam_energy", "J"),
+    ("reach_margin", "m"),
+];
 
 /// A number or "n/a".
 pub fn opt(v: Option<f64>) -> String {

@@ -328,9 +328,10 @@ pub fn sensitivity(study: &Path, out: &Path, args: &SensitivityArgs) -> Result<(
         result,
     };
     write_indices(&out.join(format!("{name}.csv")), &report)?;
-    std::fs::write(
-        out.join(format!("{name}.json")),
-        serde_json::to_string_pretty(&report)? + "\n",
+    super::files::write_json(
+        &out.join(format!("{name}.json")),
+        &report,
+        Some(report.seed),
     )?;
     let mut reports = vec![report.clone()];
     for m in Method::ALL {
@@ -353,10 +354,10 @@ pub fn sensitivity(study: &Path, out: &Path, args: &SensitivityArgs) -> Result<(
         }
     }
     reports.sort_by_key(Report::method);
-    std::fs::write(out.join("README.md"), readme(&reports))?;
+    super::files::write_atomic(out.join("README.md"), readme(&reports))?;
 
     let failed: usize = report.not_ok.values().sum();
-    println!(
+    crate::outln!(
         "{}: {name}, {} evaluations ({} answered from the journal or an identical request, {} not ok, {} simulations) in {:.1} s on {} threads",
         report.study,
         report.evaluations,
@@ -367,9 +368,9 @@ pub fn sensitivity(study: &Path, out: &Path, args: &SensitivityArgs) -> Result<(
         report.threads
     );
     for (s, order) in &report.ranking {
-        println!("  {s}: {}", order.join(" > "));
+        crate::outln!("  {s}: {}", order.join(" > "));
     }
-    println!("results in {}", out.display());
+    crate::outln!("results in {}", out.display());
     Ok(())
 }
 
@@ -485,8 +486,7 @@ fn csv_num(v: Option<f64>) -> String {
 
 /// `DIR/<method>.csv`: one row per score and variable, in rank order.
 fn write_indices(path: &Path, rep: &Report) -> Result<()> {
-    let mut w =
-        csv::Writer::from_path(path).with_context(|| format!("cannot write {}", path.display()))?;
+    let mut w = super::files::csv_writer(path)?;
     let head: &[&str] = match rep.result {
         MethodResult::Oat(_) => &[
             "score_at_base",
@@ -661,7 +661,7 @@ fn write_indices(path: &Path, rep: &Report) -> Result<()> {
             w.write_record(&row)?;
         }
     }
-    w.flush()?;
+    super::files::finish_csv(w)?;
     Ok(())
 }
 

@@ -17,7 +17,6 @@ use crate::study::{optimise, Journal};
 use crate::Model;
 use anyhow::{Context, Result};
 use rayon::prelude::*;
-use std::io::Write;
 use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering as AtomicOrdering};
 use std::time::Instant;
@@ -70,7 +69,7 @@ fn update_timing(out: &Path, resume: bool, wall: f64, simulations: usize) -> Res
         th::Timing::default()
     };
     let now = before.add(wall, simulations);
-    std::fs::write(&path, serde_json::to_string_pretty(&now)? + "\n")
+    super::files::write_json(&path, &now, None)
         .with_context(|| format!("cannot write {}", path.display()))?;
     Ok(now)
 }
@@ -234,7 +233,7 @@ pub fn thresholds(study: &Path, out: &Path, args: &StudyArgs) -> Result<()> {
         simulations,
     };
     write_thresholds(out, &report)?;
-    println!(
+    crate::outln!(
         "{}: {} evaluations ({} answered from the journal or an identical request, {} simulations) in {:.1} s on {} threads",
         spec.study.name,
         evaluations,
@@ -252,7 +251,7 @@ pub fn thresholds(study: &Path, out: &Path, args: &StudyArgs) -> Result<()> {
                 )
             })
         };
-        println!(
+        crate::outln!(
             "{}: paper {:.2} rad; nominal optimum {}; robust optimum {}",
             m.name,
             m.paper,
@@ -261,14 +260,14 @@ pub fn thresholds(study: &Path, out: &Path, args: &StudyArgs) -> Result<()> {
         );
     }
     if let Some(o) = &report.ordering {
-        println!(
+        crate::outln!(
             "the paper's ordering ({} tuned lower than {}): {}",
             o.lower,
             o.higher,
             if o.nominal { "holds" } else { "does not hold" }
         );
     }
-    println!("results in {}", out.display());
+    crate::outln!("results in {}", out.display());
     Ok(())
 }
 
@@ -354,11 +353,12 @@ fn opt(v: Option<f64>) -> String {
 
 /// thresholds.json, sweep.csv, assumptions.csv, the figures and README.md.
 fn write_thresholds(out: &Path, report: &ThresholdReport) -> Result<()> {
-    std::fs::write(
-        out.join("thresholds.json"),
-        serde_json::to_string_pretty(report)? + "\n",
+    super::files::write_json(
+        &out.join("thresholds.json"),
+        report,
+        Some(report.study.study.seed),
     )?;
-    let mut csv = csv::Writer::from_path(out.join("sweep.csv"))?;
+    let mut csv = super::files::csv_writer(out.join("sweep.csv"))?;
     csv.write_record([
         "mechanism",
         "threshold (rad)",
@@ -387,8 +387,8 @@ fn write_thresholds(out: &Path, report: &ThresholdReport) -> Result<()> {
             ])?;
         }
     }
-    csv.flush()?;
-    let mut csv = csv::Writer::from_path(out.join("assumptions.csv"))?;
+    super::files::finish_csv(csv)?;
+    let mut csv = super::files::csv_writer(out.join("assumptions.csv"))?;
     csv.write_record([
         "key",
         "value",
@@ -421,14 +421,13 @@ fn write_thresholds(out: &Path, report: &ThresholdReport) -> Result<()> {
             opt(p.at_paper),
         ])?;
     }
-    csv.flush()?;
+    super::files::finish_csv(csv)?;
     write_figure(out, DECAY_FIGURE, &decay_figure(report))?;
     if !report.assumptions.is_empty() {
         write_figure(out, ASSUMPTION_FIGURE, &assumption_figure(report))?;
     }
     let readme = th::readme(report, DECAY_FIGURE, ASSUMPTION_FIGURE);
-    let mut f = std::fs::File::create(out.join("README.md"))?;
-    f.write_all(readme.as_bytes())?;
+    super::files::write_atomic(out.join("README.md"), readme)?;
     Ok(())
 }
 
@@ -866,7 +865,7 @@ pub fn calibrate(study: &Path, out: &Path, args: &StudyArgs) -> Result<()> {
     report.wall_time_s = start.elapsed().as_secs_f64();
     report.timing = update_timing(out, args.resume, report.wall_time_s, report.simulations)?;
     write_calibration(out, &report)?;
-    println!(
+    crate::outln!(
         "{}: {} outer evaluations ({} answered from the journal or an identical request, {} simulations) in {:.1} s on {} threads",
         spec.study.name,
         report.outer_evaluations,
@@ -882,7 +881,7 @@ pub fn calibrate(study: &Path, out: &Path, args: &StudyArgs) -> Result<()> {
             .zip(&b.values)
             .map(|(v, x)| format!("{} = {x:.5}", v.key))
             .collect();
-        println!(
+        crate::outln!(
             "best mismatch {:.4} ({}): {}",
             b.cost,
             if b.reproduces {
@@ -893,7 +892,7 @@ pub fn calibrate(study: &Path, out: &Path, args: &StudyArgs) -> Result<()> {
             vars.join(", ")
         );
         for m in &b.mechanisms {
-            println!(
+            crate::outln!(
                 "  {}: paper {:.2} rad, tuned {} (distance {:.4} rad)",
                 m.name,
                 m.paper,
@@ -909,7 +908,7 @@ pub fn calibrate(study: &Path, out: &Path, args: &StudyArgs) -> Result<()> {
             .filter(|c| !c.holds)
             .map(|c| c.id.as_str())
             .collect();
-        println!(
+        crate::outln!(
             "  claims: {} of {} hold{}",
             b.claims.len() - failing.len(),
             b.claims.len(),
@@ -920,18 +919,19 @@ pub fn calibrate(study: &Path, out: &Path, args: &StudyArgs) -> Result<()> {
             }
         );
     }
-    println!("results in {}", out.display());
+    crate::outln!("results in {}", out.display());
     Ok(())
 }
 
 /// calibration.json, evaluations.csv, the figures and README.md.
 fn write_calibration(out: &Path, report: &cal::CalibrationReport) -> Result<()> {
-    std::fs::write(
-        out.join("calibration.json"),
-        serde_json::to_string_pretty(report)? + "\n",
+    super::files::write_json(
+        &out.join("calibration.json"),
+        report,
+        Some(report.study.study.seed),
     )?;
     let spec = &report.study;
-    let mut csv = csv::Writer::from_path(out.join("evaluations.csv"))?;
+    let mut csv = super::files::csv_writer(out.join("evaluations.csv"))?;
     let mut header = vec!["seq".to_string()];
     header.extend(spec.variables.iter().map(|v| v.key.clone()));
     header.extend(["status", "mismatch", "reproduces"].map(String::from));
@@ -970,7 +970,7 @@ fn write_calibration(out: &Path, report: &cal::CalibrationReport) -> Result<()> 
         row.push(e.reason.clone().unwrap_or_default());
         csv.write_record(&row)?;
     }
-    csv.flush()?;
+    super::files::finish_csv(csv)?;
     write_figure(out, CONVERGENCE_FIGURE, &convergence_figure(report))?;
     if !report.slices.is_empty() {
         write_figure(out, SLICE_FIGURE, &slice_figure(report))?;
@@ -979,7 +979,7 @@ fn write_calibration(out: &Path, report: &cal::CalibrationReport) -> Result<()> 
         write_figure(out, BEST_SWEEP_FIGURE, &best_sweep_figure(report))?;
     }
     let readme = cal::readme(report, CONVERGENCE_FIGURE, SLICE_FIGURE, BEST_SWEEP_FIGURE);
-    std::fs::write(out.join("README.md"), readme)?;
+    super::files::write_atomic(out.join("README.md"), readme)?;
     Ok(())
 }
 

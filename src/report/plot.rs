@@ -203,17 +203,45 @@ pub fn write_figure(dir: &Path, stem: &str, fig: &Figure) -> Result<[PathBuf; 2]
     let png = dir.join(format!("{stem}.png"));
     let svg = dir.join(format!("{stem}.svg"));
     let size = fig.size();
+    // each drawn under a temporary name, then renamed into place: a kill
+    // leaves the old figure or the new one, never half of one
+    let (png_tmp, svg_tmp) = (temp_name(&png), temp_name(&svg));
     {
-        let root = BitMapBackend::new(&png, size).into_drawing_area();
+        let root = BitMapBackend::new(&png_tmp, size).into_drawing_area();
         draw(&root, fig).map_err(|e| draw_error(&png, e))?;
         root.present().map_err(|e| draw_error(&png, e))?;
     }
     {
-        let root = SVGBackend::new(&svg, size).into_drawing_area();
+        let root = SVGBackend::new(&svg_tmp, size).into_drawing_area();
         draw(&root, fig).map_err(|e| draw_error(&svg, e))?;
         root.present().map_err(|e| draw_error(&svg, e))?;
     }
+    rename(&png_tmp, &png)?;
+    rename(&svg_tmp, &svg)?;
     Ok([png, svg])
+}
+
+/// A temporary name beside `path` with the same extension (plotters picks
+/// the image format by it), unique to this process and call.
+fn temp_name(path: &Path) -> PathBuf {
+    static N: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    let n = N.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let name = path
+        .file_name()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let ext = path
+        .extension()
+        .map(|e| e.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    path.with_file_name(format!(".{name}.{}-{n}.tmp.{ext}", std::process::id()))
+}
+
+fn rename(from: &Path, to: &Path) -> Result<(), PlotError> {
+    std::fs::rename(from, to).map_err(|source| PlotError::Io {
+        path: to.to_path_buf(),
+        source,
+    })
 }
 
 fn draw_error<E: std::error::Error + Send + Sync>(
@@ -607,16 +635,21 @@ pub fn write_bar_chart(
     let png = dir.join(format!("{stem}.png"));
     let svg = dir.join(format!("{stem}.svg"));
     let size = chart.size();
+    // each drawn under a temporary name, then renamed into place: a kill
+    // leaves the old figure or the new one, never half of one
+    let (png_tmp, svg_tmp) = (temp_name(&png), temp_name(&svg));
     {
-        let root = BitMapBackend::new(&png, size).into_drawing_area();
+        let root = BitMapBackend::new(&png_tmp, size).into_drawing_area();
         draw_bars(&root, chart).map_err(|e| draw_error(&png, e))?;
         root.present().map_err(|e| draw_error(&png, e))?;
     }
     {
-        let root = SVGBackend::new(&svg, size).into_drawing_area();
+        let root = SVGBackend::new(&svg_tmp, size).into_drawing_area();
         draw_bars(&root, chart).map_err(|e| draw_error(&svg, e))?;
         root.present().map_err(|e| draw_error(&svg, e))?;
     }
+    rename(&png_tmp, &png)?;
+    rename(&svg_tmp, &svg)?;
     Ok([png, svg])
 }
 

@@ -27,3 +27,30 @@ pub fn tmp(name: &str) -> PathBuf {
     std::fs::create_dir_all(&d).unwrap();
     d
 }
+
+/// The fields of vamp's JSON outputs that may differ between two identical
+/// runs: dates and wall times.
+#[allow(dead_code)]
+pub const VOLATILE: &[&str] = &["date", "wall_time_s", "evaluations_per_s"];
+
+/// A JSON file with the `VOLATILE` fields and the named `also` fields
+/// removed at every depth.
+#[allow(dead_code)]
+pub fn stable_json(path: &std::path::Path, also: &[&str]) -> serde_json::Value {
+    fn strip(v: &mut serde_json::Value, drop: &[&str]) {
+        match v {
+            serde_json::Value::Object(m) => {
+                m.retain(|k, _| !drop.contains(&k.as_str()));
+                m.values_mut().for_each(|x| strip(x, drop));
+            }
+            serde_json::Value::Array(a) => a.iter_mut().for_each(|x| strip(x, drop)),
+            _ => {}
+        }
+    }
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut v: serde_json::Value =
+        serde_json::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let drop: Vec<&str> = VOLATILE.iter().chain(also).copied().collect();
+    strip(&mut v, &drop);
+    v
+}

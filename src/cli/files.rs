@@ -1,0 +1,180 @@
+//! Result files that a crash cannot tear, and one writer per output folder.
+//!
+//! - Every result file is written to a temporary file in the same folder,
+//!   synced, then renamed over the old one ([`write_atomic`], [`AtomicFile`]):
+//!   a kill leaves the old file or the new one, never half of one (the
+//!   journal is the exception: it is append-only, one fsync'd line at a
+//!   time, and a torn last line is ignored on resume).
+//! - Every command that writes into `--out` first takes an advisory lock on
+//!   `DIR/.vamp.lock` ([`OutLock`]), holding the writer's pid; a second vamp
+//!   writing into the same folder refuses at once and names that pid. The
+//!   lock is released when the process ends, however it ends.
+
+use anyhow::{bail, Context, Result};
+use std::fs::{File, OpenOptions};
+use std::io::{Read, Seek, SeekFrom, Write};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// The name of the lock file in an output folder.
+pub const LOCK_FILE: &str = ".vamp.lock";
+
+/// An exclusive, advisory lock on an output folder, held until dropped.
+#[derive(Debug)]
+pub struct OutLock {
+    _file: File,
+    path: PathBuf,
+}
+
+impl OutLock {
+    /// Create `dir` if needed and lock it, or refuse with the holder's pid.
+    pub fn acquire(dir: &Path) -> Result<OutLock> {
+        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+        let path = dir.join(LOCK_FILE);
+        let mut file = OpenOptions::new()
+            .read(true)
+            .write(true)
+            .create(true)
+            .truncate(false)
+            .open(&path)
+            .with_context(|| format!("cannot open the lock file {}", path.display()))?;
+        match fs4::FileExt::try_lock(&file) {
+            Ok(()) => {}
+            Err(fs4::TryLockError::WouldBlock) => {
+                let mut holder = String::new();
+                let _ = file.read_to_string(&mut holder);
+                let holder = holder.trim();
+                bail!(
+                    "{} is in use by another vamp (pid {}): wait for it to finish, or choose another --out",
+                    dir.display(),
+                    if holder.is_empty() { "unknown" } else { holder }
+                );
+            }
+            Err(fs4::TryLockError::Error(e)) => {
+                return Err(e).with_context(|| format!("cannot lock {}", path.display()));
+            }
+        }
+        file.set_len(0)?;
+        file.seek(SeekFrom::Start(0))?;
+        writeln!(file, "{}", std::process::id())?;
+        file.flush()?;
+        Ok(OutLock { _file: file, path })
+    }
+
+    /// The lock file.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+}
+
+/// A file written under a temporary name beside its final path and renamed
+/// into place by [`AtomicFile::commit`]; dropped uncommitted, it is removed.
+pub struct AtomicFile {
+    tmp: PathBuf,
+    path: PathBuf,
+    file: Option<std::io::BufWriter<File>>,
+}
+
+/// A temporary name in the folder of `path`, unique to this process and call,
+/// ending in the same extension (so that writers that go by it still can).
+pub fn temp_path(path: &Path) -> PathBuf {
+    static N: AtomicU64 = AtomicU64::new(0);
+    let n = N.fetch_add(1, Ordering::Relaxed);
+    let name = path
+        .file_name()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let ext = path
+        .extension()
+        .map(|e| format!(".{}", e.to_string_lossy()))
+        .unwrap_or_default();
+    path.with_file_name(format!(".{name}.{}-{n}.tmp{ext}", std::process::id()))
+}
+
+impl AtomicFile {
+    /// Start writing `path`.
+    pub fn create(path: &Path) -> Result<AtomicFile> {
+        let tmp = temp_path(path);
+        let file =
+            File::create(&tmp).with_context(|| format!("cannot write {}", path.display()))?;
+        Ok(AtomicFile {
+            tmp,
+            path: path.to_path_buf(),
+            file: Some(std::io::BufWriter::new(file)),
+        })
+    }
+
+    /// Flush, sync and rename the file into place.
+    pub fn commit(mut self) -> Result<()> {
+        let w = self.file.take().expect("not yet committed");
+        let file = w
+            .into_inner()
+            .map_err(|e| e.into_error())
+            .with_context(|| format!("cannot write {}", self.path.display()))?;
+        file.sync_all()
+            .with_context(|| format!("cannot write {}", self.path.display()))?;
+        drop(file);
+        rename_into_place(&self.tmp, &self.path)
+    }
+}
+
+impl Write for AtomicFile {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.file.as_mut().expect("not yet committed").write(buf)
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.file.as_mut().expect("not yet committed").flush()
+    }
+}
+
+impl Drop for AtomicFile {
+    fn drop(&mut self) {
+        if self.file.is_some() {
+            let _ = std::fs::remove_file(&self.tmp);
+        }
+    }
+}
+
+/// Write `bytes` to `path` atomically (a temporary file, then a rename).
+pub fn write_atomic(path: impl AsRef<Path>, bytes: impl AsRef<[u8]>) -> Result<()> {
+    let mut f = AtomicFile::create(path.as_ref())?;
+    f.write_all(bytes.as_ref())
+        .with_context(|| format!("cannot write {}", path.as_ref().display()))?;
+    f.commit()
+}
+
+/// Rename a finished temporary file over `path`, and sync the folder so
+/// that the rename itself survives a crash.
+pub fn rename_into_place(tmp: &Path, path: &Path) -> Result<()> {
+    std::fs::rename(tmp, path).with_context(|| format!("cannot write {}", path.display()))?;
+    if let Some(dir) = path.parent() {
+        let dir = if dir.as_os_str().is_empty() {
+            Path::new(".")
+        } else {
+            dir
+        };
+        if let Ok(d) = File::open(dir) {
+            let _ = d.sync_all();
+        }
+    }
+    Ok(())
+}
+
+/// Write `value` as pretty JSON, with the provenance of this run (schema
+/// version, vamp version, fingerprint, revision, command line, `seed`, date).
+pub fn write_json(path: &Path, value: &impl serde::Serialize, seed: Option<u64>) -> Result<()> {
+    let v = crate::provenance::Provenance::now(seed).stamp(serde_json::to_value(value)?);
+    write_atomic(path, serde_json::to_string_pretty(&v)? + "\n")
+}
+
+/// A CSV writer onto an [`AtomicFile`]; finish it with [`finish_csv`].
+pub fn csv_writer(path: impl AsRef<Path>) -> Result<csv::Writer<AtomicFile>> {
+    Ok(csv::Writer::from_writer(AtomicFile::create(path.as_ref())?))
+}
+
+/// Flush a CSV writer of [`csv_writer`] and rename its file into place.
+pub fn finish_csv(w: csv::Writer<AtomicFile>) -> Result<()> {
+    w.into_inner()
+        .map_err(|e| anyhow::anyhow!("{}", e.error()))?
+        .commit()
+}
