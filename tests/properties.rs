@@ -1,0 +1,300 @@
+//! Property tests over the whole model: random valid configurations drawn
+//! across every key of MODEL.md sections 1-9 never panic and always report
+//! the truth (a documented status, an `ok` run that stayed clear of the
+//! limit, a closed energy audit, a closed constraint); and the study and
+//! model readers answer arbitrary text and arbitrary TOML with an error,
+//! never a panic.
+
+use proptest::prelude::*;
+use proptest::test_runner::Config;
+use vamp::config::Model;
+use vamp::sim::simulate;
+use vamp::Status;
+
+/// The beam's supports, as MODEL.md names them.
+const SUPPORTS: [&str; 4] = [
+    "pinned-pinned",
+    "clamped-clamped",
+    "clamped-pinned",
+    "clamped-free",
+];
+
+/// A valid model drawn across MODEL.md's keys, as `--set` overrides.
+/// Geometry is drawn so that the arms reach the initial position, with a
+/// rest reach margin from 1 mm to 30 mm; runs are 0.3-1 s long.
+fn model() -> impl Strategy<Value = Vec<String>> {
+    let beam = (
+        0.6f64..1.6,     // length
+        2usize..=14,     // elements
+        -3.5f64..-2.5,   // log10 area
+        -8.5f64..-7.5,   // log10 second_moment
+        2.0e3f64..1.2e4, // density
+        8.7f64..10.5,    // log10 youngs_modulus
+        0usize..4,       // supports
+        0.0f64..0.1,     // damping_ratio
+    );
+    let mechanism = (
+        0.0f64..1.0,    // attach node (fraction of the free nodes)
+        0.3f64..0.5,    // pivot_height
+        -0.05f64..0.05, // pivot_offset
+        0.15f64..0.25,  // l1
+        -3.0f64..-1.5,  // log10 rest reach margin
+        prop_oneof![Just((0.0, 0.0)), (0.0f64..2.0, 0.0f64..2.0)], // mass (0: inertia-free)
+        prop_oneof![Just((0.0, 0.0)), (0.0f64..0.1, 0.0f64..0.1)], // inertia
+        (0.0f64..0.2, 0.0f64..0.2), // com
+        any::<bool>(),  // elbow right
+        (0.0f64..1.0, 0.002f64..0.03), // force node fraction, |w_attach|
+    );
+    let generator = (
+        any::<bool>(),                                          // joint 1
+        0.0f64..2.0,                                            // k_phi
+        0.0f64..2.0,                                            // internal_resistance
+        prop_oneof![Just(0.0), 1e-3f64..0.05],                  // inductance
+        prop_oneof![Just(None), (-1.0f64..2.0).prop_map(Some)], // log10 resistance or open
+        prop_oneof![Just(0.0), 0.0f64..1e-3],                   // rotor_inertia
+    );
+    let controller = (
+        any::<bool>(), // range-threshold
+        0.02f64..1.0,  // threshold
+        5e-4f64..5e-3, // step
+        2e-3f64..5e-2, // rate
+        0.0f64..3e-3,  // margin
+        0.0f64..0.03,  // l2 - l2_min
+    );
+    let run = (
+        0.3f64..1.0,                            // duration
+        prop_oneof![Just(1e-3), 5e-4f64..5e-3], // output_step
+        0.0f64..5e-4,                           // limit_tolerance
+        prop_oneof![Just(0.0), Just(9.81)],     // gravity
+        any::<bool>(),                          // w_attach downwards (towards the singularity)
+    );
+    (beam, mechanism, generator, controller, run).prop_map(|(b, m, g, c, r)| {
+        let elements = b.1;
+        let supports = SUPPORTS[b.6];
+        // nodes whose w can move: 2..=elements, and the last one too when it is free
+        let last_free = supports == "clamped-free";
+        let movable = elements - 1 + usize::from(last_free);
+        let node = |f: f64| 2 + ((f * movable as f64) as usize).min(movable - 1);
+        let w_attach = if r.4 { -m.9 .1 } else { m.9 .1 };
+        // the rest reach |P - O| and an l2 that leaves the drawn margin
+        let reach = (m.2 * m.2 + (m.1 - w_attach).powi(2)).sqrt();
+        let margin = 10f64.powf(m.4);
+        let l2 = reach + margin - m.3;
+        let mut sets = vec![
+            format!("beam.length={:?}", b.0),
+            format!("beam.elements={elements}"),
+            format!("beam.area={:?}", 10f64.powf(b.2)),
+            format!("beam.second_moment={:?}", 10f64.powf(b.3)),
+            format!("beam.density={:?}", b.4),
+            format!("beam.youngs_modulus={:?}", 10f64.powf(b.5)),
+            format!("beam.supports={supports}"),
+            format!("beam.damping_ratio={:?}", b.7),
+            format!("mechanism.attach_node={}", node(m.0)),
+            format!("mechanism.pivot_height={:?}", m.1),
+            format!("mechanism.pivot_offset={:?}", m.2),
+            format!("mechanism.l1={:?}", m.3),
+            format!("mechanism.l2={l2:?}"),
+            format!("mechanism.mass=[{:?}, {:?}]", m.5 .0, m.5 .1),
+            format!("mechanism.inertia=[{:?}, {:?}]", m.6 .0, m.6 .1),
+            format!("mechanism.com=[{:?}, {:?}]", m.7 .0, m.7 .1),
+            format!("mechanism.elbow={}", if m.8 { "right" } else { "left" }),
+            format!("generator.joint={}", if g.0 { 1 } else { 2 }),
+            format!("generator.k_phi={:?}", g.1),
+            format!("generator.internal_resistance={:?}", g.2),
+            format!("generator.inductance={:?}", g.3),
+            match g.4 {
+                Some(lr) => format!("generator.resistance={:?}", 10f64.powf(lr)),
+                None => "generator.resistance=open".into(),
+            },
+            format!("generator.rotor_inertia={:?}", g.5),
+            format!("initial.force_node={}", node(m.9 .0)),
+            format!("initial.w_attach={w_attach:?}"),
+            format!("simulation.duration={:?}", r.0),
+            format!("simulation.output_step={:?}", r.1),
+            format!("simulation.limit_tolerance={:?}", r.2),
+            format!("simulation.gravity={:?}", r.3),
+        ];
+        if c.0 {
+            sets.extend([
+                "controller.kind=range-threshold".to_string(),
+                format!("controller.threshold={:?}", c.1),
+                format!("controller.step={:?}", c.2),
+                format!("controller.rate={:?}", c.3),
+                format!("controller.margin={:?}", c.4),
+                format!("controller.l2_min={:?}", (l2 - c.5).max(c.2 * 1.01)),
+            ]);
+        }
+        sets
+    })
+}
+
+proptest! {
+    #![proptest_config(Config { cases: 48, ..Config::default() })]
+
+    #[test]
+    fn every_valid_model_runs_to_a_truthful_status(sets in model()) {
+        let m = Model::default().with_overrides(&sets);
+        prop_assert!(m.is_ok(), "{sets:?}: {m:?}");
+        let m = m.unwrap();
+        prop_assert!(m.validate().is_ok(), "{sets:?}: {:?}", m.validate());
+        // a setup the simulator refuses (say, a beam too soft to hold the
+        // start) is an error with a reason; anything else must be a run
+        let run = match simulate(&m) {
+            Ok(r) => r,
+            Err(e) => {
+                prop_assert!(!e.to_string().is_empty());
+                return Ok(());
+            }
+        };
+        let s = &run.summary;
+        prop_assert!(
+            matches!(s.status, Status::Ok | Status::Limit | Status::Diverged),
+            "{sets:?}: status {:?} without a wall-clock limit", s.status
+        );
+        match s.status {
+            Status::Ok => {
+                prop_assert!(
+                    s.min_reach_margin >= m.simulation.limit_tolerance,
+                    "{sets:?}: ok with min_reach_margin {} below the tolerance {}",
+                    s.min_reach_margin, m.simulation.limit_tolerance
+                );
+                prop_assert!(
+                    s.energy_audit_residual < 1e-6,
+                    "{sets:?}: energy audit {} of E(0)", s.energy_audit_residual
+                );
+                prop_assert!(s.limit_time.is_none());
+            }
+            Status::Limit => {
+                let t = s.limit_time;
+                prop_assert!(t.is_some_and(|t| t > 0.0 && t <= m.simulation.duration), "{sets:?}: {t:?}");
+            }
+            _ => prop_assert!(s.reason.is_some(), "{sets:?}: {:?} without a reason", s.status),
+        }
+        // the closed-form kinematics closes the loop at every output point
+        let mech = &m.mechanism;
+        let ts = &run.series;
+        for k in 0..ts.len() {
+            let (p1, p12) = (ts.phi1[k], ts.phi1[k] + ts.phi2[k]);
+            let rx = mech.pivot_offset + mech.l1 * p1.cos() + ts.l2[k] * p12.cos();
+            let ry = mech.pivot_height + mech.l1 * p1.sin() + ts.l2[k] * p12.sin() - ts.w_attach[k];
+            let r = rx.hypot(ry);
+            prop_assert!(r < 1e-9, "{sets:?}: constraint residual {r} m at t = {}", ts.t[k]);
+        }
+    }
+}
+
+/// Arbitrary TOML, its keys drawn mostly from the names the readers know so
+/// that the text gets past the first table.
+fn toml_value() -> impl Strategy<Value = toml::Value> {
+    let names = prop_oneof![
+        Just("study"),
+        Just("base"),
+        Just("variable"),
+        Just("objective"),
+        Just("constraint"),
+        Just("optimiser"),
+        Just("evaluation"),
+        Just("case"),
+        Just("set"),
+        Just("model"),
+        Just("key"),
+        Just("min"),
+        Just("max"),
+        Just("log"),
+        Just("score"),
+        Just("name"),
+        Just("seed"),
+        Just("budget"),
+        Just("method"),
+        Just("beam"),
+        Just("length"),
+        Just("mechanism"),
+        Just("l2"),
+        Just("generator"),
+        Just("resistance"),
+        Just("solver"),
+        Just("tolerance"),
+        Just("simulation"),
+        Just("duration"),
+        Just("variant"),
+        Just("mechanisms"),
+        Just("tuning"),
+        Just("reoptimise"),
+        Just("sensitivity"),
+        Just("comparison"),
+        Just("match"),
+        Just("robust"),
+        Just("particles"),
+        Just("x"),
+    ]
+    .prop_map(String::from);
+    let leaf = prop_oneof![
+        any::<i64>().prop_map(toml::Value::Integer),
+        any::<f64>().prop_map(toml::Value::Float),
+        any::<bool>().prop_map(toml::Value::Boolean),
+        ".{0,12}".prop_map(toml::Value::String),
+        prop_oneof![
+            Just("inertial-control"),
+            Just("open"),
+            Just("particle-swarm"),
+            Just("nelder-mead"),
+            Just("decay_rate_energy"),
+            Just("mechanism.l2=0.22"),
+            Just("beam.length"),
+            Just("maximise"),
+            Just("quantile"),
+            Just("mean"),
+        ]
+        .prop_map(|s| toml::Value::String(s.into())),
+    ];
+    leaf.prop_recursive(4, 48, 6, move |inner| {
+        prop_oneof![
+            prop::collection::vec(inner.clone(), 0..4).prop_map(toml::Value::Array),
+            prop::collection::btree_map(names.clone(), inner, 0..6)
+                .prop_map(|m| toml::Value::Table(m.into_iter().collect())),
+        ]
+    })
+}
+
+/// Every reader of a study or model, on one text: none may panic.
+fn read_everything(text: &str) {
+    let dir = std::env::temp_dir().join(format!("vamp-properties-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("study.toml");
+    std::fs::write(&path, text).unwrap();
+    let _ = Model::from_toml_str(text);
+    if let Ok(table) = text.parse::<toml::Table>() {
+        let _ = Model::default().overlay(table);
+    }
+    let _ = vamp::study::spec::load(&path);
+    let _ = vamp::study::thresholds::load(&path);
+    let _ = vamp::study::calibrate::load(&path);
+    let _ = vamp::study::compare::load(&path);
+}
+
+proptest! {
+    #![proptest_config(Config { cases: 256, ..Config::default() })]
+
+    #[test]
+    fn readers_answer_arbitrary_text_with_an_error_not_a_panic(text in "\\PC{0,200}") {
+        read_everything(&text);
+    }
+
+    #[test]
+    fn readers_answer_arbitrary_toml_with_an_error_not_a_panic(v in toml_value()) {
+        if let toml::Value::Table(t) = &v {
+            if let Ok(text) = toml::to_string(t) {
+                read_everything(&text);
+            }
+        }
+    }
+
+    #[test]
+    fn overrides_answer_arbitrary_assignments_with_an_error_not_a_panic(
+        key in "[a-z_.]{0,24}",
+        value in "\\PC{0,24}",
+    ) {
+        let _ = Model::default().with_overrides(&[format!("{key}={value}")]);
+        let _ = Model::default().with_overrides(&[format!("{key}{value}")]);
+    }
+}
