@@ -573,7 +573,9 @@ impl Driver {
                 break;
             }
             if let Some(limit) = opts.wall_limit_s {
-                if (self.steps + self.rejected) % 64 == 0 && start.elapsed().as_secs_f64() > limit {
+                if (self.steps + self.rejected).is_multiple_of(64)
+                    && start.elapsed().as_secs_f64() > limit
+                {
                     self.fail(
                         Status::Timeout,
                         format!(

@@ -8,7 +8,8 @@
 //! - the optimiser minimises `cost`: `-objective` for a maximised score,
 //!   `+objective` for a minimised one;
 //! - an infeasible design costs `evaluation.penalty + violation`, with the
-//!   violation 3 for a design the model rejects, 2 for a diverged run,
+//!   violation 3 for a design the model rejects, 2 for a diverged run or
+//!   one stopped by the wall-clock limit (status "timeout", never journaled),
 //!   `1 + (1 - t_limit / T)` for a run that hit the hard limit at `t_limit`
 //!   (earlier is worse), 1 for a missing score, plus, per violated
 //!   constraint, its shortfall relative to the bound. With the default

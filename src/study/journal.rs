@@ -1,6 +1,8 @@
 //! The evaluation journal: an append-only JSON-lines file of finished
 //! evaluations, each line flushed and fsync'd, keyed by a hash of the exact
-//! design, model, objective settings and code version.
+//! design, model, objective settings and the code's physics fingerprint
+//! (`crate::provenance::FINGERPRINT`): a resume after a code change answers
+//! nothing from the old code's results.
 //!
 //! Nothing else is saved: a study resumes by replaying its optimiser from
 //! the seed and answering every evaluation already in the journal from it.
