@@ -490,6 +490,12 @@ fn every_json_output_carries_its_provenance_and_identical_runs_differ_only_in_da
         0
     );
     assert_provenance(&out.join("best.json"), Some(5));
+    // the modal analysis as JSON on standard output too
+    let (code, json, _) = vamp(&["modes", "--json"]);
+    assert_eq!(code, 0);
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    assert_eq!(v["fingerprint"], vamp::provenance::FINGERPRINT);
+    assert!(v["date"].is_string() && v["bare_beam"].is_array());
     assert_provenance(&out.join("run.json"), Some(5));
 }
 

@@ -242,6 +242,8 @@ pub fn run(cli: Cli) -> Result<()> {
             let m = model.load()?;
             let rep = crate::sim::modal_analysis(&m)?;
             if json {
+                let rep =
+                    crate::provenance::Provenance::now(None).stamp(serde_json::to_value(&rep)?);
                 crate::outln!("{}", serde_json::to_string_pretty(&rep)?);
             } else {
                 output::say(&output::modes_table(&rep))?;
