@@ -117,7 +117,7 @@ pub fn front(spec: &StudySpec, base: &Model, out: &Path, args: &OptimiseArgs) ->
     let knee = pareto::knee(&pts).map(|k| front[k]);
     let record_of = |m: &Member| records.iter().find(|r| r.stream == 0 && r.seq == m.seq);
     // pareto.csv: variables and every score
-    let mut w = csv::Writer::from_path(out.join("pareto.csv"))?;
+    let mut w = super::files::csv_writer(out.join("pareto.csv"))?;
     let mut header: Vec<String> = spec.variables.iter().map(|v| v.key.clone()).collect();
     header.extend(
         scores
@@ -153,14 +153,14 @@ pub fn front(spec: &StudySpec, base: &Model, out: &Path, args: &OptimiseArgs) ->
         row.push((Some(i) == knee).to_string());
         w.write_record(&row)?;
     }
-    w.flush()?;
+    super::files::finish_csv(w)?;
     // the knee as a model file
     let mut knee_json = serde_json::Value::Null;
     if let Some(k) = knee.and_then(|k| record_of(&all[k])) {
         let model = ev
             .model_at_point(&Evaluator::point_of(&k.eval))
             .map_err(anyhow::Error::msg)?;
-        std::fs::write(
+        super::files::write_atomic(
             out.join("knee.toml"),
             format!(
                 "# knee design of the front of study `{}` (vamp optimise); rerun with\n# vamp simulate --config {}\n{}",
@@ -189,10 +189,7 @@ pub fn front(spec: &StudySpec, base: &Model, out: &Path, args: &OptimiseArgs) ->
         "wall_time_s": wall,
         "threads": pool.current_num_threads(),
     });
-    std::fs::write(
-        out.join("pareto.json"),
-        serde_json::to_string_pretty(&report)? + "\n",
-    )?;
+    super::files::write_json(&out.join("pareto.json"), &report, Some(spec.study.seed))?;
     // the figure: the front, the knee, the baselines
     let fig = front_figure(spec, &scores, &senses, &pts, &all, knee, &baselines);
     write_figure(out, "pareto", &fig)?;
@@ -217,15 +214,15 @@ pub fn front(spec: &StudySpec, base: &Model, out: &Path, args: &OptimiseArgs) ->
         wall_s: wall,
         threads: pool.current_num_threads(),
     });
-    std::fs::write(out.join("README.md"), readme)?;
-    println!(
+    super::files::write_atomic(out.join("README.md"), readme)?;
+    crate::outln!(
         "{}: {} evaluations, {} designs on the front, hypervolume {hv:.6e}, in {wall:.1} s on {} threads",
         spec.study.name,
         records.len(),
         front.len(),
         pool.current_num_threads()
     );
-    println!("results in {}", out.display());
+    crate::outln!("results in {}", out.display());
     Ok(())
 }
 

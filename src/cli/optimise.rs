@@ -9,7 +9,6 @@ use crate::study::{optimise, Journal, StudySpec};
 use anyhow::{bail, Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::json;
-use std::io::Write;
 use std::path::Path;
 use std::sync::Mutex;
 use std::time::Instant;
@@ -122,6 +121,10 @@ pub fn optimise(study: &Path, out: &Path, args: &OptimiseArgs) -> Result<()> {
         &spec.objective.score,
     );
     let failures = records.iter().filter(|r| !r.eval.feasible).count();
+    let timeouts = records
+        .iter()
+        .filter(|r| r.eval.status == "timeout")
+        .count();
     let reused = records.iter().filter(|r| r.reused).count();
     let simulations: usize = records
         .iter()
@@ -156,6 +159,7 @@ pub fn optimise(study: &Path, out: &Path, args: &OptimiseArgs) -> Result<()> {
         "study": spec,
         "evaluations": records.len(),
         "infeasible": failures,
+        "timeouts": timeouts,
         "stopped": search.stopped,
         "search": search.mixed,
         "base": {
@@ -193,7 +197,7 @@ pub fn optimise(study: &Path, out: &Path, args: &OptimiseArgs) -> Result<()> {
             "evaluation": { "stream": b.stream, "seq": b.seq },
         });
         report["model"] = serde_json::to_value(&model)?;
-        std::fs::write(
+        super::files::write_atomic(
             out.join("best.toml"),
             format!(
                 "# best design of study `{}` (vamp optimise); rerun with\n# vamp simulate --config {}\n{}",
@@ -207,10 +211,7 @@ pub fn optimise(study: &Path, out: &Path, args: &OptimiseArgs) -> Result<()> {
         best_run = Some(run);
     }
     write_figure(out, "convergence", &convergence(&spec, &records))?;
-    std::fs::write(
-        out.join("best.json"),
-        serde_json::to_string_pretty(&report)? + "\n",
-    )?;
+    super::files::write_json(&out.join("best.json"), &report, Some(spec.study.seed))?;
     let stats = json!({
         "wall_time_s": wall,
         "search_wall_time_s": search_wall,
@@ -220,10 +221,7 @@ pub fn optimise(study: &Path, out: &Path, args: &OptimiseArgs) -> Result<()> {
         "simulations_run": simulations,
         "evaluations_per_s": (records.len() - reused) as f64 / search_wall,
     });
-    std::fs::write(
-        out.join("run.json"),
-        serde_json::to_string_pretty(&stats)? + "\n",
-    )?;
+    super::files::write_json(&out.join("run.json"), &stats, Some(spec.study.seed))?;
     let readme = crate::report::optimise::readme(&crate::report::optimise::OptimiseView {
         study_file: study,
         out,
@@ -241,18 +239,19 @@ pub fn optimise(study: &Path, out: &Path, args: &OptimiseArgs) -> Result<()> {
         wall_s: wall,
         threads: pool.current_num_threads(),
     });
-    std::fs::write(out.join("README.md"), readme)?;
+    super::files::write_atomic(out.join("README.md"), readme)?;
     let unit = SCORES
         .iter()
         .find(|(n, _)| *n == spec.objective.score)
         .map_or("", |(_, u)| u);
-    println!("{verdict}");
-    println!(
-        "{}: {} evaluations ({} answered from the journal or an identical request, {} infeasible, {} simulations) and {} baselines in {:.1} s on {} threads",
+    crate::outln!("{verdict}");
+    crate::outln!(
+        "{}: {} evaluations ({} answered from the journal or an identical request, {} infeasible, {} timed out, {} simulations) and {} baselines in {:.1} s on {} threads",
         spec.study.name,
         records.len(),
         reused,
         failures,
+        timeouts,
         simulations,
         baselines.len(),
         wall,
@@ -265,7 +264,7 @@ pub fn optimise(study: &Path, out: &Path, args: &OptimiseArgs) -> Result<()> {
                 .filter(|&i| p.levels[i] != crate::study::space::Level::Inactive)
                 .map(|i| format!("{} = {}", spec.variables[i].key, ev.space.describe(i, &p)))
                 .collect();
-            println!(
+            crate::outln!(
                 "best {} = {:.5} {unit} (nominal {}, base design {}): {}",
                 spec.objective.score,
                 b.eval.objective.unwrap_or(f64::NAN),
@@ -274,12 +273,12 @@ pub fn optimise(study: &Path, out: &Path, args: &OptimiseArgs) -> Result<()> {
                 vars.join(", ")
             );
         }
-        None => println!(
+        None => crate::outln!(
             "no feasible design found; see {}",
             out.join("evaluations.csv").display()
         ),
     }
-    println!("results in {}", out.display());
+    crate::outln!("results in {}", out.display());
     Ok(())
 }
 
@@ -310,7 +309,7 @@ pub fn design_json(ev: &Evaluator<'_>, e: &crate::study::Evaluation) -> serde_js
 /// One row per evaluation, in request order.
 pub fn write_evaluations(path: &Path, ev: &Evaluator<'_>, records: &[Record]) -> Result<()> {
     let spec = ev.spec;
-    let mut w = std::io::BufWriter::new(std::fs::File::create(path)?);
+    let mut w = super::files::AtomicFile::create(path)?;
     let mut header = vec!["stream".to_string(), "seq".to_string()];
     header.extend(spec.variables.iter().map(|v| v.key.clone()));
     header.extend(
@@ -358,8 +357,7 @@ pub fn write_evaluations(path: &Path, ev: &Evaluator<'_>, records: &[Record]) ->
     }
     csv.flush()?;
     drop(csv);
-    w.flush()?;
-    Ok(())
+    w.commit()
 }
 
 /// Best feasible objective against evaluations.
