@@ -68,7 +68,19 @@ fn model() -> impl Strategy<Value = Vec<String>> {
         prop_oneof![Just(0.0), Just(9.81)],     // gravity
         any::<bool>(),                          // w_attach downwards (towards the singularity)
     );
-    (beam, mechanism, generator, controller, run).prop_map(|(b, m, g, c, r)| {
+    // MODEL.md sections 10 and 11: capacitor, friction, harmonic force, gear
+    let extensions = (
+        prop_oneof![Just(None), (-3.0f64..0.0).prop_map(Some)], // log10 capacitance
+        prop_oneof![Just((0.0, 0.0)), (0.0f64..0.05, 0.0f64..0.05)], // Coulomb
+        prop_oneof![Just((0.0, 0.0)), (0.0f64..0.01, 0.0f64..0.01)], // viscous
+        0.005f64..0.1,                                          // smoothing
+        prop_oneof![
+            Just(None),
+            (0.0f64..1.0, -2.0f64..2.0, 0.5f64..20.0, 0.1f64..1.0).prop_map(Some)
+        ],
+        prop_oneof![Just(None), (1.0f64..20.0, 0.0f64..1e-3).prop_map(Some)], // gear ratio, inertia
+    );
+    (beam, mechanism, generator, controller, run, extensions).prop_map(|(b, m, g, c, r, x)| {
         let elements = b.1;
         let supports = SUPPORTS[b.6];
         // nodes whose w can move: 2..=elements, and the last one too when it is free
@@ -114,6 +126,31 @@ fn model() -> impl Strategy<Value = Vec<String>> {
             format!("simulation.limit_tolerance={:?}", r.2),
             format!("simulation.gravity={:?}", r.3),
         ];
+        if let Some(lc) = x.0 {
+            sets.push(format!("generator.capacitance={:?}", 10f64.powf(lc)));
+        }
+        sets.extend([
+            format!("mechanism.friction_coulomb=[{:?}, {:?}]", x.1 .0, x.1 .1),
+            format!("mechanism.friction_viscous=[{:?}, {:?}]", x.2 .0, x.2 .1),
+            format!("mechanism.friction_smoothing={:?}", x.3),
+        ]);
+        if let Some((nf, amp, f, win)) = x.4 {
+            sets.extend([
+                "excitation.kind=harmonic".to_string(),
+                format!("excitation.node={}", node(nf)),
+                format!("excitation.amplitude={amp:?}"),
+                format!("excitation.frequency={f:?}"),
+                format!("excitation.steady_window={:?}", win * r.0),
+            ]);
+        }
+        if let Some((ratio, inertia)) = x.5 {
+            sets.extend([
+                "mechanism.kind=gear".to_string(),
+                format!("mechanism.gear_ratio={ratio:?}"),
+                format!("mechanism.gear_inertia={inertia:?}"),
+            ]);
+            return sets;
+        }
         if c.0 {
             sets.extend([
                 "controller.kind=range-threshold".to_string(),
@@ -200,6 +237,15 @@ proptest! {
                 prop_assert!(t.is_some_and(|t| t > 0.0 && t <= m.simulation.duration), "{sets:?}: {t:?}");
             }
             _ => prop_assert!(s.reason.is_some(), "{sets:?}: {:?} without a reason", s.status),
+        }
+        if m.is_gear() {
+            // no hard limit, and the shaft turns at G w_a
+            prop_assert!(s.status != Status::Limit, "{sets:?}: a gear reported a limit");
+            for k in 0..run.series.len() {
+                let (p, w) = (run.series.phi1[k], run.series.w_attach[k]);
+                prop_assert!((p - m.mechanism.gear_ratio * w).abs() <= 1e-12 * (1.0 + p.abs()));
+            }
+            return Ok(());
         }
         // the closed-form kinematics closes the loop at every output point
         let mech = &m.mechanism;

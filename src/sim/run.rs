@@ -384,8 +384,10 @@ pub fn simulate_with(model: &Model, opts: RunOptions) -> Result<Run, SimError> {
     let sc: Scores = score(&series.t, &series.w_attach, &series.beam_energy);
     let a = layout.audit;
     let final_l2 = drv.system.controller.arm(drv.t).l2;
-    let audit_scale = if drv.total0 > 0.0 {
-        drv.total0
+    // relative to |E(0)| (with gravity E may be negative: its zero is the
+    // weight's reference level), or from rest to max |W_f| + max |E|
+    let audit_scale = if drv.total0 != 0.0 {
+        drv.total0.abs()
     } else {
         drv.max_work + drv.max_energy
     };
@@ -620,7 +622,7 @@ impl Driver {
             self.audit_max = self.audit_max.max(residual.abs());
         }
         self.max_work = self.max_work.max(y[a + 4].abs());
-        self.max_energy = self.max_energy.max(rec.total);
+        self.max_energy = self.max_energy.max(rec.total.abs());
         let arm = self.system.controller.arm(t);
         if arm.l2_dot != 0.0 {
             // the actuator's power needs the accelerations: the full interaction
