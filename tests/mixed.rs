@@ -527,3 +527,103 @@ population = 8
         }
     }
 }
+
+#[test]
+fn a_design_map_is_deterministic_resumes_and_its_modal_map_is_vamp_modes() {
+    let dir = tmp("map");
+    let study = write(
+        &dir,
+        "map.toml",
+        r#"
+[study]
+name = "map"
+budget = 1
+
+[base]
+case = "inertial-resistor"
+set = ["simulation.duration=1.5"]
+
+[[variable]]
+key = "generator.resistance"
+min = 0.5
+max = 50.0
+log = true
+
+[[variable]]
+key = "mechanism.l2"
+min = 0.2215
+max = 0.2300
+
+[objective]
+robust = "none"
+
+[[constraint]]
+score = "peak_current_a"
+max = 0.25
+"#,
+    );
+    let run = |out: &Path, threads: &str, resume: bool| {
+        let mut args = vec![
+            "map",
+            study.to_str().unwrap(),
+            "--x",
+            "generator.resistance",
+            "--y",
+            "mechanism.l2",
+            "--points",
+            "4",
+            "--out",
+            out.to_str().unwrap(),
+            "--threads",
+            threads,
+            "--quiet",
+        ];
+        if resume {
+            args.push("--resume");
+        }
+        let (code, o, e) = vamp(&args);
+        assert_eq!(code, 0, "{o}\n{e}");
+    };
+    let (a, b) = (dir.join("a"), dir.join("b"));
+    run(&a, "1", false);
+    run(&b, "2", false);
+    let read = |d: &Path, f: &str| std::fs::read_to_string(d.join(f)).unwrap();
+    assert_eq!(read(&a, "map.csv"), read(&b, "map.csv"));
+    assert_eq!(read(&a, "modal.csv"), read(&b, "modal.csv"));
+    run(&a, "2", true);
+    assert_eq!(read(&a, "map.csv"), read(&b, "map.csv"));
+    for f in ["map.png", "map.svg", "map_peak_current_a.png", "README.md"] {
+        assert!(a.join(f).exists(), "{f}");
+    }
+    // every modal grid point against `vamp modes --json` of the same design
+    let modal = read(&a, "modal.csv");
+    for line in modal.lines().skip(1).step_by(5) {
+        let f: Vec<&str> = line.split(',').collect();
+        let (r, l2, rate): (f64, f64, f64) = (
+            f[0].parse().unwrap(),
+            f[1].parse().unwrap(),
+            f[2].parse().unwrap(),
+        );
+        let (code, json, err) = vamp(&[
+            "modes",
+            "--case",
+            "inertial-resistor",
+            "--set",
+            &format!("generator.resistance={r:?}"),
+            "--set",
+            &format!("mechanism.l2={l2:?}"),
+            "--json",
+        ]);
+        assert_eq!(code, 0, "{err}");
+        let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+        let m = &v["damped"][0];
+        let expect = m["damping_ratio"].as_f64().unwrap()
+            * 2.0
+            * std::f64::consts::PI
+            * m["freq_hz"].as_f64().unwrap();
+        assert!(
+            (rate - expect).abs() <= 1e-9 * expect.abs(),
+            "at R = {r}, l2 = {l2}: {rate} vs {expect}"
+        );
+    }
+}

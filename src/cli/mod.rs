@@ -4,6 +4,7 @@
 pub mod compare;
 pub mod files;
 pub mod front;
+pub mod map;
 pub mod optimise;
 pub mod output;
 pub mod paper;
@@ -61,6 +62,36 @@ pub enum Command {
         #[arg(long)]
         threads: Option<usize>,
         /// Continue a study from its journal in --out.
+        #[arg(long)]
+        resume: bool,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// A design map: a study's objective and constraint scores on a grid of
+    /// two of its variables, beside the first coupled mode's decay rate.
+    Map {
+        /// The study file, e.g. studies/optimise-inertial.toml.
+        study: PathBuf,
+        /// The variable on the horizontal axis.
+        #[arg(long)]
+        x: String,
+        /// The variable on the vertical axis.
+        #[arg(long)]
+        y: String,
+        /// Output folder for map.csv, modal.csv, map.json, figures and README.md.
+        #[arg(long)]
+        out: PathBuf,
+        /// Grid points per axis of the simulated map (the modal map has 4x - 3).
+        #[arg(long, default_value_t = 21)]
+        points: usize,
+        /// A best.json of `vamp optimise`: the other variables at its design.
+        #[arg(long)]
+        at: Option<PathBuf>,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Continue from the journal in --out.
         #[arg(long)]
         resume: bool,
         /// No progress bar.
@@ -202,6 +233,7 @@ impl Command {
         match self {
             Command::Simulate { out, .. }
             | Command::Optimise { out, .. }
+            | Command::Map { out, .. }
             | Command::Thresholds { out, .. }
             | Command::Calibrate { out, .. }
             | Command::Compare { out, .. }
@@ -296,6 +328,29 @@ pub fn run(cli: Cli) -> Result<()> {
             &optimise::OptimiseArgs {
                 budget,
                 seed,
+                threads,
+                resume,
+                quiet,
+            },
+        ),
+        Command::Map {
+            study,
+            x,
+            y,
+            out,
+            points,
+            at,
+            threads,
+            resume,
+            quiet,
+        } => map::map(
+            &study,
+            &out,
+            &map::MapArgs {
+                x,
+                y,
+                points,
+                at,
                 threads,
                 resume,
                 quiet,

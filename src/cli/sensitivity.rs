@@ -161,7 +161,7 @@ fn model_value(model: &Model, key: &str) -> Result<f64> {
 }
 
 /// The model of a `best.json` written by `vamp optimise`.
-fn read_best(path: &Path) -> Result<Model> {
+pub(crate) fn read_best(path: &Path) -> Result<Model> {
     let text =
         std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
     let json: serde_json::Value =

@@ -3,6 +3,7 @@
 //! paper reproduction ([`paper_figures`]) and of the sensitivity methods
 //! ([`sensitivity`]).
 
+pub mod heatmap;
 pub mod optimise;
 pub mod paper_figures;
 pub mod plot;

@@ -31,6 +31,12 @@ pub enum PlotError {
     Draw { path: PathBuf, message: String },
 }
 
+/// Register the bundled font with plotters, once per process (for the
+/// other figure writers of `report`).
+pub(crate) fn ensure_font_public() -> Result<(), PlotError> {
+    ensure_font()
+}
+
 /// Register the bundled font with plotters, once per process.
 fn ensure_font() -> Result<(), PlotError> {
     static DONE: OnceLock<bool> = OnceLock::new();

@@ -10,6 +10,7 @@ pub mod calibrate;
 pub mod compare;
 pub mod evaluate;
 pub mod journal;
+pub mod map;
 pub mod mixed;
 pub mod optimise;
 pub mod pareto;
