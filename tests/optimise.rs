@@ -268,7 +268,7 @@ fn a_killed_study_resumes_without_losing_or_repeating_evaluations() {
         .filter(|l| serde_json::from_str::<serde_json::Value>(l).is_ok())
         .count();
     assert!(
-        finished >= 6 && finished < 48,
+        (6..48).contains(&finished),
         "killed after {finished} evaluations"
     );
     // a torn last line, as a kill mid-write leaves it

@@ -3,7 +3,7 @@
 
 use super::files::{csv_writer, finish_csv, write_atomic, write_json};
 use super::optimise::{open_journal, pool, progress};
-use crate::report::heatmap::{write_heatmaps, HeatMap};
+use crate::report::heatmap::{write_heatmaps, Grid, HeatMap};
 use crate::report::optimise::num;
 use crate::study::evaluate::{Evaluator, Record};
 use crate::study::map::{axis_variable, modal_map, simulate_map, Axis};
@@ -190,15 +190,14 @@ pub fn map(study: &Path, out: &Path, args: &MapArgs) -> Result<()> {
     let marker: Vec<(f64, f64, String)> = best
         .map(|(i, j, _)| vec![(xs[i], ys[j], "best feasible grid point".to_string())])
         .unwrap_or_default();
-    let bound =
-        |c: &crate::study::spec::Constraint| -> Option<(Vec<Vec<Option<f64>>>, f64, String)> {
-            let level = c.max.or(c.min)?;
-            Some((
-                grid(&c.score),
-                level,
-                format!("{} = {level} {}", c.score, unit(&c.score)),
-            ))
-        };
+    let bound = |c: &crate::study::spec::Constraint| -> Option<(Grid, f64, String)> {
+        let level = c.max.or(c.min)?;
+        Some((
+            grid(&c.score),
+            level,
+            format!("{} = {level} {}", c.score, unit(&c.score)),
+        ))
+    };
     let mut maps = vec![HeatMap {
         title: format!("{score} ({}), simulated", unit(score)),
         x_label: xl.clone(),

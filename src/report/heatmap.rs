@@ -5,6 +5,9 @@ use super::plot::{ensure_font_public, PlotError};
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 
+/// Values on a grid, `z[j][i]` at `(x[i], y[j])`; None where there is none.
+pub type Grid = Vec<Vec<Option<f64>>>;
+
 /// One heat map: values on a grid, `z[j][i]` at `(x[i], y[j])`.
 #[derive(Debug, Clone)]
 pub struct HeatMap {
@@ -17,7 +20,7 @@ pub struct HeatMap {
     /// Number of contour levels between the least and largest value.
     pub contours: usize,
     /// A second field whose contour at `level` is drawn in red (a rating).
-    pub boundary: Option<(Vec<Vec<Option<f64>>>, f64, String)>,
+    pub boundary: Option<(Grid, f64, String)>,
     /// Designs drawn as labelled markers.
     pub markers: Vec<(f64, f64, String)>,
 }

@@ -39,7 +39,7 @@ fn unit(score: &str) -> &'static str {
 pub fn num(v: Option<f64>) -> String {
     match v {
         None => "n/a".into(),
-        Some(x) if x == 0.0 => "0".into(),
+        Some(0.0) => "0".into(),
         Some(x) if !x.is_finite() => format!("{x}"),
         Some(x) => {
             let mag = x.abs().log10().floor() as i32;
@@ -149,7 +149,17 @@ pub fn readme(v: &OptimiseView<'_>) -> String {
     );
     let (sh, sd) = score_header();
     let _ = writeln!(s, "## The best design against the baselines\n");
-    let _ = writeln!(s, "| design | {score} ({u}) | status | {sh} | variables |");
+    let robust_note = match spec.robust() {
+        crate::study::spec::Robust::None => String::new(),
+        crate::study::spec::Robust::Mean => ", ensemble mean".into(),
+        crate::study::spec::Robust::Quantile => {
+            format!(", ensemble {} quantile", spec.objective.quantile)
+        }
+    };
+    let _ = writeln!(
+        s,
+        "| design | {score} ({u}{robust_note}) | status | {sh} | variables |"
+    );
     let _ = writeln!(s, "|---|---|---|{sd}|---|");
     if let Some(b) = v.best {
         let _ = writeln!(

@@ -17,6 +17,10 @@ pub struct OutsideDomain;
 pub trait StiffSystem {
     /// Number of states.
     fn len(&self) -> usize;
+    /// Whether the system has no states.
+    fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
     /// Evaluate `dy = f(t, y)`.
     fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), OutsideDomain>;
     /// Form and factorise `W = sigma I - df/dy` at `(t, y)` and write `df/dt` into `dfdt`.

@@ -120,6 +120,12 @@ pub fn score_of(s: &Summary, name: &str) -> Option<f64> {
     }
 }
 
+/// One evaluation that several requests of the same model wait for.
+type Shared = Arc<OnceLock<Evaluation>>;
+
+/// Called after every evaluation (progress display, live output).
+type Observer<'a> = Box<dyn Fn(&Record) + Send + Sync + 'a>;
+
 /// Evaluates designs of one study, with its journal and log.
 pub struct Evaluator<'a> {
     pub spec: &'a StudySpec,
@@ -131,8 +137,8 @@ pub struct Evaluator<'a> {
     prefix: String,
     log: Mutex<Vec<Record>>,
     /// This run's evaluations by key: a design requested twice is simulated once.
-    done: Mutex<HashMap<String, Arc<OnceLock<Evaluation>>>>,
-    observer: Option<Box<dyn Fn(&Record) + Send + Sync + 'a>>,
+    done: Mutex<HashMap<String, Shared>>,
+    observer: Option<Observer<'a>>,
 }
 
 impl<'a> Evaluator<'a> {

@@ -238,7 +238,6 @@ pub fn minimise(
                     }
                     let r = NelderMead::new(simplex)
                         .with_sd_tolerance(op.tolerance * op.tolerance)
-                        .map_err(Error::from)
                         .and_then(|nm| {
                             Executor::new(stream, nm)
                                 .configure(|s| s.max_iters(10 * share as u64))
