@@ -627,3 +627,67 @@ max = 0.25
         );
     }
 }
+
+#[test]
+fn a_gear_meets_the_margin_constraint_trivially_before_and_after_a_resume() {
+    let dir = tmp("gear");
+    let study = write(
+        &dir,
+        "gear.toml",
+        r#"
+[study]
+name = "gear"
+seed = 3
+budget = 12
+
+[base]
+case = "inertia-free-resistor"
+set = ["simulation.duration=1"]
+
+[[variable]]
+key = "mechanism.kind"
+choices = ["dyad", "gear"]
+
+[[variable]]
+key = "mechanism.gear_ratio"
+min = 2.0
+max = 20.0
+when = "mechanism.kind=gear"
+
+[objective]
+robust = "none"
+
+[[constraint]]
+score = "min_reach_margin"
+min = 0.0005
+
+[optimiser]
+particles = 4
+"#,
+    );
+    let out = dir.join("out");
+    for resume in [false, true] {
+        let mut args = vec![
+            "optimise",
+            study.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ];
+        if resume {
+            args.push("--resume");
+        }
+        let (code, o, e) = vamp(&args);
+        assert_eq!(code, 0, "{o}\n{e}");
+        assert!(e.contains("met trivially by the gear"), "{e}");
+        let csv = std::fs::read_to_string(out.join("evaluations.csv")).unwrap();
+        let gears: Vec<&str> = csv.lines().filter(|l| l.contains(",gear,")).collect();
+        assert!(!gears.is_empty());
+        for l in gears {
+            assert!(
+                l.contains(",ok,true,"),
+                "a gear design infeasible (resume {resume}): {l}"
+            );
+        }
+    }
+}

@@ -75,6 +75,7 @@ pub fn optimise(study: &Path, out: &Path, args: &OptimiseArgs) -> Result<()> {
     if let Some(s) = args.seed {
         spec.study.seed = s;
     }
+    gear_margin_note(&spec, &base);
     if spec.objective.scores.is_some() {
         return super::front::front(&spec, &base, out, args);
     }
@@ -280,6 +281,25 @@ pub fn optimise(study: &Path, out: &Path, args: &OptimiseArgs) -> Result<()> {
     }
     crate::outln!("results in {}", out.display());
     Ok(())
+}
+
+/// A reach-margin constraint on a study that can choose the gear: say that
+/// the gear meets it trivially (it has no reach limit).
+pub fn gear_margin_note(spec: &StudySpec, base: &crate::Model) {
+    let gear_possible = base.is_gear()
+        || spec.variables.iter().any(|v| {
+            v.key == "mechanism.kind" && v.options().iter().any(|c| c.as_str() == Some("gear"))
+        });
+    if gear_possible
+        && spec
+            .constraints
+            .iter()
+            .any(|c| c.score == "min_reach_margin")
+    {
+        eprintln!(
+            "note: the min_reach_margin constraint is met trivially by the gear, which has no reach limit; it binds only the dyad"
+        );
+    }
 }
 
 /// A design's variables as JSON: numbers, choices as their values, inactive ones left out.

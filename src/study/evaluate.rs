@@ -103,7 +103,8 @@ pub fn score_of(s: &Summary, name: &str) -> Option<f64> {
         "decay_rate_energy" => s.decay_rate_energy,
         "decay_rate_envelope" => s.decay_rate_envelope,
         "settling_time" => s.settling_time,
-        "min_reach_margin" => Some(s.min_reach_margin),
+        // the gear has no reach limit: no margin (infinite, written as null)
+        "min_reach_margin" => s.min_reach_margin.is_finite().then_some(s.min_reach_margin),
         "final_l2" => Some(s.final_l2),
         "peak_current_a" => Some(s.peak_current_a),
         "rms_current_a" => Some(s.rms_current_a),
@@ -442,6 +443,8 @@ impl<'a> Evaluator<'a> {
             for c in &spec.constraints {
                 let v = scores.get(&c.score).copied().flatten();
                 match v {
+                    // a run without a reach limit (the gear) meets a margin constraint trivially
+                    None if c.score == "min_reach_margin" => {}
                     None => {
                         violation += 1.0;
                         reasons.push(format!("{} is undefined", c.score));
