@@ -203,7 +203,9 @@ fn run_variant(
                     .collect(),
             };
             let model = match best {
-                Some(b) => ev.model_at(&b.eval.values).map_err(anyhow::Error::msg)?,
+                Some(b) => ev
+                    .model_at_point(&Evaluator::point_of(&b.eval))
+                    .map_err(anyhow::Error::msg)?,
                 None => base.clone(),
             };
             let r = Reoptimised {

@@ -189,6 +189,8 @@ fn file_stem(key: &str) -> String {
 /// Run `vamp sensitivity`.
 pub fn sensitivity(study: &Path, out: &Path, args: &SensitivityArgs) -> Result<()> {
     let (spec, study_base) = crate::study::load(study)?;
+    crate::study::spec::require_numeric(&spec.variables, "sensitivity study")
+        .with_context(|| format!("in study file {}", study.display()))?;
     let mut settings = spec.sensitivity.clone().unwrap_or_default();
     if let Some(m) = &args.method {
         settings.method = Method::parse(m).context("--method")?;

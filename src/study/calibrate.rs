@@ -179,6 +179,7 @@ impl CalibrationStudy {
             }
         }
         super::spec::validate_variables(&self.variables, "calibration")?;
+        super::spec::require_numeric(&self.variables, "calibration")?;
         for (i, v) in self.variables.iter().enumerate() {
             let k = format!("variable[{i}] ({})", v.key);
             if v.key == THRESHOLD_KEY {

@@ -589,6 +589,23 @@ impl StudySpec {
     }
 }
 
+/// Check that a study kind that samples a numeric box (sensitivity,
+/// calibration) got only plain numeric variables.
+pub fn require_numeric(variables: &[Variable], what: &str) -> Result<(), ConfigError> {
+    for (i, v) in variables.iter().enumerate() {
+        if v.is_categorical() || v.when.is_some() {
+            return Err(bad(
+                &format!("variable[{i}] ({})", v.key),
+                if v.is_categorical() { "choices" } else { "when" },
+                format!(
+                    "a {what} samples a numeric box: give min and max only, and run one study per choice (vamp optimise handles categorical and conditional variables)"
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// Check a list of `[[variable]]`s: at least one, finite bounds with
 /// min < max, positive bounds on a log scale, no key twice.
 pub fn validate_variables(variables: &[Variable], what: &str) -> Result<(), ConfigError> {
