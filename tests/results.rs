@@ -40,6 +40,8 @@ const FOLDERS: &[(&str, &[&str])] = &[
 const VOLATILE: &[&str] = &[
     "date",
     "wall_time_s",
+    "search_wall_time_s",
+    "simulated_wall_time_s",
     "evaluations_per_s",
     "threads",
     "command",
