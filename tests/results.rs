@@ -34,6 +34,22 @@ const FOLDERS: &[(&str, &[&str])] = &[
         "geometries",
         &["compare", "studies/geometries.toml", "--quiet"],
     ),
+    (
+        "front-gear-vs-dyad",
+        &["optimise", "studies/front-gear-vs-dyad.toml", "--quiet"],
+    ),
+    (
+        "map-inertial-resistor",
+        &[
+            "map",
+            "studies/map-inertial-resistor.toml",
+            "--x",
+            "generator.resistance",
+            "--y",
+            "mechanism.l2",
+            "--quiet",
+        ],
+    ),
 ];
 
 /// JSON fields that may differ between two runs of the same code.
