@@ -113,3 +113,58 @@ pub fn modal_analysis(model: &Model) -> Result<ModalReport, SimError> {
         added_mass_kg: m0,
     })
 }
+
+/// The linear steady response to the harmonic force of `model.excitation`
+/// at `freq_hz`: amplitudes of `w_a` (m) and of the current (A), from
+/// `|(i W - A)^-1 b F|` about the rest state, `b` the force's column of the
+/// right-hand side (its direct modal load and, through the transmission's
+/// inertia, its share of the attachment force).
+pub fn frequency_response(model: &Model, freq_hz: f64) -> Result<(f64, f64), SimError> {
+    use super::integrator::StiffSystem;
+    use nalgebra::{Complex, DVector};
+    let mut m = model.clone();
+    m.excitation.kind = crate::config::ExcitationKind::Harmonic;
+    m.excitation.frequency = freq_hz;
+    let amplitude = m.excitation.amplitude;
+    m.excitation.amplitude = 1.0;
+    let asm = assemble(&m)?;
+    let mut sys = asm.system;
+    let n = sys.layout.n;
+    let ny = 2 * n + sys.layout.electrical;
+    let rest = vec![0.0; sys.layout.len];
+    let domain = || SimError::Setup("the rest state is outside the model's domain".into());
+    let a = sys.jacobian_dense(0.0, &rest).map_err(|_| domain())?;
+    let mut dy = vec![0.0; sys.layout.len];
+    sys.rhs(0.25 / freq_hz, &rest, &mut dy).map_err(|_| domain())?;
+    let w = 2.0 * PI * freq_hz;
+    let mat = DMatrix::from_fn(ny, ny, |i, j| {
+        Complex::new(-a[(i, j)], if i == j { w } else { 0.0 })
+    });
+    let b = DVector::from_fn(ny, |i, _| Complex::new(dy[i], 0.0));
+    let x = mat
+        .lu()
+        .solve(&b)
+        .ok_or_else(|| SimError::Setup(format!("the linear model is singular at {freq_hz} Hz")))?;
+    let wa: Complex<f64> = (0..n).map(|k| x[k] * sys.u[k]).sum();
+    // the current: a state of an inductive circuit, else linear in w_a' and q_c
+    let arm = sys.controller.arm(0.0);
+    let current = |wd: f64, e: [f64; 2]| -> Result<f64, SimError> {
+        let pr = super::system::Probe {
+            wd,
+            e,
+            ..Default::default()
+        };
+        sys.observe(&pr, &arm).map(|o| o.current).map_err(|_| domain())
+    };
+    let i = if let Some(ic) = sys.layout.current {
+        x[ic]
+    } else {
+        let wd: Complex<f64> = (0..n).map(|k| x[n + k] * sys.u[k]).sum();
+        let mut i = wd * current(1.0, [0.0; 2])?;
+        if let Some(iq) = sys.layout.charge {
+            i += x[iq] * current(0.0, [1.0, 0.0])?;
+        }
+        i
+    };
+    Ok((wa.norm() * amplitude.abs(), i.norm() * amplitude.abs()))
+}
