@@ -21,6 +21,7 @@ pub mod cli;
 pub mod config;
 pub mod control;
 pub mod model;
+pub mod numfmt;
 pub mod paper;
 pub mod report;
 pub mod sim;

@@ -31,7 +31,7 @@ pub fn write_series(path: &Path, s: &TimeSeries) -> Result<()> {
             if i > 0 {
                 line.push(',');
             }
-            write!(line, "{v:e}").expect("write to string");
+            crate::numfmt::push_exp(&mut line, *v);
         }
         writeln!(w, "{line}")?;
     }
