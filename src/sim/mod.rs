@@ -2,6 +2,7 @@
 //! and outputs, the scores, and the linear modal analysis.
 
 pub mod integrator;
+mod lean;
 pub mod modal;
 pub mod run;
 pub mod scores;

@@ -34,7 +34,7 @@ use crate::model::mechanism::{Friction, Placement, Transmission};
 /// Most functionals: w, w', p and two electrical states.
 const NZ: usize = 5;
 /// Outputs of the interaction: force, two electrical rates, P_j, P_a, P_f.
-const NOUT: usize = 6;
+pub(crate) const NOUT: usize = 6;
 /// Number of energy-audit quadratures.
 pub const QUADRATURES: usize = 5;
 
@@ -495,7 +495,31 @@ impl Coupled {
         })
     }
 
-    fn outputs(&self, pr: &Probe, arm: &ArmState) -> Result<[f64; NOUT], OutsideDomain> {
+    /// `[force, electrical rates (2), P_j, P_a, P_f]`: what the right-hand
+    /// side and the Jacobian need of the interaction.
+    pub(crate) fn outputs(&self, pr: &Probe, arm: &ArmState) -> Result<[f64; NOUT], OutsideDomain> {
+        match &self.transmission {
+            Transmission::Dyad(d) => super::lean::dyad_outputs(
+                d,
+                &self.generator,
+                &self.friction,
+                self.x_a,
+                self.gravity,
+                self.s,
+                pr,
+                arm,
+            )
+            .ok_or(OutsideDomain),
+            Transmission::Gear(_) => self.outputs_reference(pr, arm),
+        }
+    }
+
+    /// [`Coupled::outputs`] through the full [`Coupled::interact`].
+    pub(crate) fn outputs_reference(
+        &self,
+        pr: &Probe,
+        arm: &ArmState,
+    ) -> Result<[f64; NOUT], OutsideDomain> {
         let it = self.interact(pr, arm).map_err(|_| OutsideDomain)?;
         Ok([
             it.force,
