@@ -422,6 +422,9 @@ pub struct SolverConfig {
     pub tolerance: f64,
     /// Upper bound on integrator steps before the run is declared diverged.
     pub max_steps: usize,
+    /// How the beam enters the simulation: reduced (the fast default) or
+    /// the full finite-element model (the reference).
+    pub reduction: ReductionKind,
 }
 
 impl Default for SolverConfig {
@@ -429,8 +432,21 @@ impl Default for SolverConfig {
         SolverConfig {
             tolerance: 1.0e-7,
             max_steps: 2_000_000,
+            reduction: ReductionKind::None,
         }
     }
+}
+
+/// `solver.reduction`: the beam model the simulation integrates.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ReductionKind {
+    /// Every mode of the finite-element beam.
+    None,
+    /// The lowest modes of the beam carrying the transmission's added mass
+    /// at rest, with the static shapes of the attachment force and of the
+    /// other loads (modal truncation with static correction).
+    Modal,
 }
 
 /// The whole model: what `vamp simulate` runs.

@@ -212,3 +212,113 @@ pub fn dense_value(y0: f64, y1: f64, d2: f64, d3: f64, theta: f64) -> f64 {
     let t1 = 1.0 - theta;
     t1 * y0 + theta * (y1 + t1 * (d2 + theta * d3))
 }
+
+/// The classic fourth-order Runge-Kutta method with a cubic Hermite dense
+/// output, for a system that is not stiff at the step size it is given
+/// (see [`rk4_stable`]). Its last stage's end derivative is kept and reused
+/// as the first stage of a step that starts where the last one ended, so a
+/// step costs four right-hand sides. It has no error estimate: the step size
+/// is chosen from the tolerance beforehand.
+#[derive(Debug, Clone)]
+pub struct Rk4 {
+    k: [Vec<f64>; 4],
+    u: Vec<f64>,
+    /// f(t1, y1) of the last step, and t1.
+    f1: Vec<f64>,
+    f1_at: Option<f64>,
+    /// Solution at the end of the last step.
+    pub y1: Vec<f64>,
+    /// Dense-output coefficients of the last step, in [`dense_value`]'s form.
+    pub dense: [Vec<f64>; 2],
+    /// Right-hand-side evaluations so far.
+    pub evaluations: usize,
+}
+
+impl Rk4 {
+    pub fn new(n: usize) -> Rk4 {
+        let v = || vec![0.0; n];
+        Rk4 {
+            k: [v(), v(), v(), v()],
+            u: v(),
+            f1: v(),
+            f1_at: None,
+            y1: v(),
+            dense: [v(), v()],
+            evaluations: 0,
+        }
+    }
+
+    /// One step of size `h` from `(t, y)` into `y1` and `dense`.
+    pub fn step<S: StiffSystem>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        y: &[f64],
+        h: f64,
+    ) -> Result<(), OutsideDomain> {
+        let [k1, k2, k3, k4] = &mut self.k;
+        if self.f1_at == Some(t) {
+            std::mem::swap(k1, &mut self.f1);
+        } else {
+            sys.rhs(t, y, k1)?;
+            self.evaluations += 1;
+        }
+        let hh = 0.5 * h;
+        for ((u, y), k) in self.u.iter_mut().zip(y).zip(k1.iter()) {
+            *u = y + hh * k;
+        }
+        sys.rhs(t + hh, &self.u, k2)?;
+        for ((u, y), k) in self.u.iter_mut().zip(y).zip(k2.iter()) {
+            *u = y + hh * k;
+        }
+        sys.rhs(t + hh, &self.u, k3)?;
+        for ((u, y), k) in self.u.iter_mut().zip(y).zip(k3.iter()) {
+            *u = y + h * k;
+        }
+        let t1 = t + h;
+        sys.rhs(t1, &self.u, k4)?;
+        let h6 = h / 6.0;
+        for i in 0..y.len() {
+            self.y1[i] = y[i] + h6 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+        }
+        sys.rhs(t1, &self.y1, &mut self.f1)?;
+        self.evaluations += 4;
+        self.f1_at = Some(t1);
+        // Hermite cubic through (y, h k1) and (y1, h f1)
+        let [d2, d3] = &mut self.dense;
+        for i in 0..y.len() {
+            let delta = self.y1[i] - y[i];
+            let a = h * k1[i] - delta;
+            let b = h * self.f1[i] - delta;
+            d2[i] = a;
+            d3[i] = -a - b;
+        }
+        if self.y1.iter().all(|v| v.is_finite()) {
+            Ok(())
+        } else {
+            Err(OutsideDomain)
+        }
+    }
+
+    /// Forget the end derivative of the last step (the system changed).
+    pub fn forget(&mut self) {
+        self.f1_at = None;
+    }
+}
+
+/// Whether the classic RK4 is stable with step `h` for the eigenvalue
+/// `lambda = re + i im`, with `margin` (> 1) to spare: |R(margin h lambda)| <= 1.
+pub fn rk4_stable(re: f64, im: f64, h: f64, margin: f64) -> bool {
+    // R(z) = 1 + z + z^2/2 + z^3/6 + z^4/24
+    let (x, y) = (re * h * margin, im * h * margin);
+    let (mut pr, mut pi) = (1.0, 0.0); // z^k / k!
+    let (mut sr, mut si) = (1.0, 0.0);
+    for k in 1..=4 {
+        let (nr, ni) = (pr * x - pi * y, pr * y + pi * x);
+        pr = nr / k as f64;
+        pi = ni / k as f64;
+        sr += pr;
+        si += pi;
+    }
+    sr * sr + si * si <= 1.0
+}

@@ -1,9 +1,11 @@
 //! Simulation: the coupled ODE, its stiff integrator, the run with its events
 //! and outputs, the scores, and the linear modal analysis.
 
+pub mod explicit;
 pub mod integrator;
 mod lean;
 pub mod modal;
+pub mod reduce;
 pub mod run;
 pub mod scores;
 pub mod system;
