@@ -5,24 +5,14 @@
 //!
 //! The arithmetic is that of [`Coupled::interact`](super::system::Coupled::interact)
 //! (the dyad's closed-form pose, its rates, mass matrix and velocity
-//! forces), operation for operation, so both give the same bits; the unit
-//! test below holds them to it.
+//! forces), with each divisor inverted once; the unit test below holds the
+//! two to round-off.
 
 use super::system::{Probe, NOUT};
 use crate::control::ArmState;
 use crate::model::dyad::Dyad;
 use crate::model::generator::Generator;
-use crate::model::mechanism::Friction;
-
-/// Solve the 2x2 system with columns `a`, `b`.
-#[inline(always)]
-fn solve2(a: [f64; 2], b: [f64; 2], rhs: [f64; 2]) -> [f64; 2] {
-    let det = a[0] * b[1] - b[0] * a[1];
-    [
-        (rhs[0] * b[1] - b[0] * rhs[1]) / det,
-        (a[0] * rhs[1] - rhs[0] * a[1]) / det,
-    ]
-}
+use crate::model::mechanism::{Friction, Look};
 
 /// `[force, electrical rates (2), P_j, P_a, P_f]` of a dyad at the
 /// functionals `pr`, or `None` where the arms cannot reach the beam.
@@ -38,27 +28,36 @@ pub fn dyad_outputs(
     pr: &Probe,
     arm: &ArmState,
 ) -> Option<[f64; NOUT]> {
-    // pose (Dyad::pose)
+    // pose (Dyad::pose), with one reciprocal per divisor
     let dv = [x_a - d.pivot[0], pr.w - d.pivot[1]];
     let r = (dv[0] * dv[0] + dv[1] * dv[1]).sqrt();
     let l1 = d.l1;
     let l2 = arm.l2;
-    let cos_a = (l1 * l1 + r * r - l2 * l2) / (2.0 * l1 * r);
+    let inv_r = 1.0 / r;
+    let cos_a = (l1 * l1 + r * r - l2 * l2) * (0.5 / l1) * inv_r;
     if !(cos_a.abs() < 1.0) {
         return None;
     }
     let sin_a = d.branch * (1.0 - cos_a * cos_a).sqrt();
-    let (dx, dy) = (dv[0] / r, dv[1] / r);
+    let (dx, dy) = (dv[0] * inv_r, dv[1] * inv_r);
     let e1 = [dx * cos_a - dy * sin_a, dy * cos_a + dx * sin_a];
-    let e12 = [(dv[0] - l1 * e1[0]) / l2, (dv[1] - l1 * e1[1]) / l2];
+    let inv_l2 = 1.0 / l2;
+    let e12 = [(dv[0] - l1 * e1[0]) * inv_l2, (dv[1] - l1 * e1[1]) * inv_l2];
     let e1p = [-e1[1], e1[0]];
     let e12p = [-e12[1], e12[0]];
-    // rates (Dyad::rates)
+    // rates (Dyad::rates): three solves with one Jacobian
     let j1 = [l1 * e1p[0] + l2 * e12p[0], l1 * e1p[1] + l2 * e12p[1]];
     let j2 = [l2 * e12p[0], l2 * e12p[1]];
+    let inv_det = 1.0 / (j1[0] * j2[1] - j2[0] * j1[1]);
+    let solve = |rhs: [f64; 2]| {
+        [
+            (rhs[0] * j2[1] - j2[0] * rhs[1]) * inv_det,
+            (j1[0] * rhs[1] - rhs[0] * j1[1]) * inv_det,
+        ]
+    };
     let (l2d, l2dd) = (arm.l2_dot, arm.l2_ddot);
-    let pd = solve2(j1, j2, [-e12[0] * l2d, pr.wd - e12[1] * l2d]);
-    let g = solve2(j1, j2, [0.0, 1.0]);
+    let pd = solve([-e12[0] * l2d, pr.wd - e12[1] * l2d]);
+    let g = [-j2[0] * inv_det, j1[0] * inv_det];
     let th2d = pd[0] + pd[1];
     let p1 = pd[0] * pd[0];
     let p2 = th2d * th2d;
@@ -66,7 +65,7 @@ pub fn dyad_outputs(
         -l1 * e1[0] * p1 + l2dd * e12[0] + 2.0 * l2d * e12p[0] * th2d - l2 * e12[0] * p2,
         -l1 * e1[1] * p1 + l2dd * e12[1] + 2.0 * l2d * e12p[1] * th2d - l2 * e12[1] * p2,
     ];
-    let gb = solve2(j1, j2, b);
+    let gb = solve(b);
     let gamma = [-gb[0], -gb[1]];
     // mass matrix (Dyad::mass_matrix)
     let [m1, m2] = d.mass;
@@ -120,10 +119,9 @@ pub fn dyad_outputs(
     let actuator_power = if l2d != 0.0 {
         // Dyad::length_force: J^T mu = x, F = -e12 . mu
         let x = [x0[0] + mg[0] * w_ddot, x0[1] + mg[1] * w_ddot];
-        let det = j1[0] * j2[1] - j1[1] * j2[0];
         let mu = [
-            (x[0] * j2[1] - j1[1] * x[1]) / det,
-            (j1[0] * x[1] - x[0] * j2[0]) / det,
+            (x[0] * j2[1] - j1[1] * x[1]) * inv_det,
+            (j1[0] * x[1] - x[0] * j2[0]) * inv_det,
         ];
         -(e12[0] * mu[0] + e12[1] * mu[1]) * l2d
     } else {
@@ -139,15 +137,59 @@ pub fn dyad_outputs(
     ])
 }
 
+/// [`Transmission::look`](crate::model::mechanism::Transmission::look) of a
+/// dyad without the joint-1 angle (NaN where the arms cannot reach, zero
+/// otherwise): what the event scan needs at every sample.
+#[inline]
+pub fn dyad_look(d: &Dyad, x_a: f64, w: f64, w_dot: f64, arm: &ArmState) -> Look {
+    let dv = [x_a - d.pivot[0], w - d.pivot[1]];
+    let reach = (dv[0] * dv[0] + dv[1] * dv[1]).sqrt();
+    let margin = d.margin(reach, arm.l2);
+    let reach_rate = (w - d.pivot[1]) * w_dot / reach;
+    let outer = d.l1 + arm.l2 - reach;
+    let inner = reach - (d.l1 - arm.l2).abs();
+    let margin_rate = if outer <= inner {
+        arm.l2_dot - reach_rate
+    } else {
+        reach_rate - (d.l1 - arm.l2).signum() * -arm.l2_dot
+    };
+    let (l1, l2) = (d.l1, arm.l2);
+    let cos_a = (l1 * l1 + reach * reach - l2 * l2) / (2.0 * l1 * reach);
+    let (phi1, phi1_dot) = if cos_a.abs() < 1.0 {
+        let sin_a = d.branch * (1.0 - cos_a * cos_a).sqrt();
+        let (dx, dy) = (dv[0] / reach, dv[1] / reach);
+        let e1 = [dx * cos_a - dy * sin_a, dy * cos_a + dx * sin_a];
+        let e12 = [(dv[0] - l1 * e1[0]) / l2, (dv[1] - l1 * e1[1]) / l2];
+        let e1p = [-e1[1], e1[0]];
+        let e12p = [-e12[1], e12[0]];
+        let j1 = [l1 * e1p[0] + l2 * e12p[0], l1 * e1p[1] + l2 * e12p[1]];
+        let j2 = [l2 * e12p[0], l2 * e12p[1]];
+        let rhs = [-e12[0] * arm.l2_dot, w_dot - e12[1] * arm.l2_dot];
+        let det = j1[0] * j2[1] - j2[0] * j1[1];
+        (0.0, (rhs[0] * j2[1] - j2[0] * rhs[1]) / det)
+    } else {
+        (f64::NAN, f64::NAN)
+    };
+    Look {
+        margin,
+        margin_rate,
+        reach,
+        phi1,
+        phi1_dot,
+        wd: w_dot,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use crate::cases::case;
     use crate::sim::run::assemble;
 
-    /// The lean outputs are the full interaction's, bit for bit, over
+    /// The lean outputs are the full interaction's to round-off (the force
+    /// is a difference of larger terms), over
     /// states near and far from rest, moving arms and every generator.
     #[test]
-    fn same_bits_as_the_full_interaction() {
+    fn same_outputs_as_the_full_interaction() {
         let sets: [&[&str]; 5] = [
             &[],
             &["generator.joint=2", "generator.rotor_inertia=0.01"],
@@ -180,14 +222,31 @@ mod tests {
                         arm.l2_dot = -0.01 * x.sin();
                         arm.l2_ddot = 0.3 * x.cos();
                     }
+                    if let Some(d) = sys.transmission.dyad() {
+                        let fast = super::dyad_look(d, sys.x_a, pr.w, pr.wd, &arm);
+                        let full = sys.transmission.look(sys.x_a, pr.w, pr.wd, &arm);
+                        for (p, q) in [
+                            (fast.margin, full.margin),
+                            (fast.margin_rate, full.margin_rate),
+                            (fast.reach, full.reach),
+                            (fast.wd, full.wd),
+                        ] {
+                            assert_eq!(p.to_bits(), q.to_bits());
+                        }
+                        assert!(
+                            fast.phi1_dot == full.phi1_dot
+                                || fast.phi1_dot.is_nan() && full.phi1_dot.is_nan()
+                        );
+                        assert_eq!(fast.phi1.is_finite(), full.phi1.is_finite());
+                    }
                     let a = sys.outputs(&pr, &arm);
                     let b = sys.outputs_reference(&pr, &arm);
                     match (a, b) {
                         (Ok(a), Ok(b)) => {
                             for (p, q) in a.iter().zip(&b) {
-                                assert_eq!(
-                                    p.to_bits(),
-                                    q.to_bits(),
+                                let scale = p.abs().max(q.abs()).max(1e-300);
+                                assert!(
+                                    (p - q).abs() <= 1e-9 * scale,
                                     "{name} {set:?} {k}: {a:?} {b:?}"
                                 );
                             }
