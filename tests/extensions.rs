@@ -214,9 +214,11 @@ fn energy_audit_closes_with_each_addition_alone_and_together() {
 }
 
 /// The linear state-space response of w_a from the model's initial state,
-/// `x(t) = exp(A t) x0`, on the output grid up to `t_end`.
+/// `x(t) = exp(A t) x0`, on the output grid up to `t_end`, for the beam the
+/// simulation runs on (`solver.reduction`; tests/reduction.rs holds the
+/// reduced beam against the full one).
 fn linear_response(m: &Model, t_end: f64) -> Vec<f64> {
-    let asm = assemble(m).unwrap();
+    let asm = vamp::sim::run::assemble_reduced(m).unwrap();
     let sys = &asm.system;
     let n = sys.layout.n;
     let ny = 2 * n + sys.layout.electrical;

@@ -27,8 +27,11 @@ use super::system::Coupled;
 /// Margin on the stability region (eigenvalues move as the dyad moves; a
 /// run whose audit shows RK4 going wrong is rerun on RODAS all the same).
 const STABILITY_MARGIN: f64 = 1.1;
-/// Most steps per output interval before the stiff method is preferred.
-const MOST_SUBSTEPS: usize = 64;
+/// Most steps per output interval that stability may ask for before the
+/// stiff method is preferred.
+const MOST_SUBSTEPS: usize = 4;
+/// Most steps per output interval that accuracy may ask for.
+const MOST_REFINED: usize = 256;
 
 /// The explicit method's step plan.
 #[derive(Debug, Clone)]
@@ -131,7 +134,7 @@ impl Schedule {
         let mut energy = Vec::new();
         let mut phase = Vec::new();
         let mut k = k_min;
-        while k <= 4 * MOST_SUBSTEPS && levels.len() < 8 {
+        while k <= MOST_REFINED && levels.len() < 8 {
             let h = dt / k as f64;
             let steps_left = t_end / h;
             let (mut e_row, mut p_row) = (Vec::with_capacity(n), Vec::with_capacity(n));
@@ -185,29 +188,32 @@ impl Schedule {
     pub fn substeps(&self, y: &[f64]) -> usize {
         let n = self.n;
         let (eta, nu) = (&y[..n], &y[n..2 * n]);
-        let mut de = [0.0; 8];
-        let mut dw = [0.0; 8];
-        let nl = self.levels.len().min(de.len());
-        for &j in &self.watched {
+        let mut e = [0.0; 64];
+        let mut a = [0.0; 64];
+        let watched = &self.watched[..self.watched.len().min(e.len())];
+        for (i, &j) in watched.iter().enumerate() {
             let m = &self.modes[j];
             let (mut q, mut qd) = (0.0, 0.0);
             for k in 0..n {
                 q += m.row[k] * eta[k];
                 qd += m.row[k] * nu[k];
             }
-            let e = 0.5 * (qd * qd + m.omega2 * q * q);
-            let a = m.share * e.sqrt();
-            for l in 0..nl {
-                de[l] += e * self.energy[l][j];
-                dw[l] += a * self.phase[l][j];
+            e[i] = 0.5 * (qd * qd + m.omega2 * q * q);
+            a[i] = m.share * e[i].sqrt();
+        }
+        for (l, &k) in self.levels.iter().enumerate() {
+            let (er, pr) = (&self.energy[l], &self.phase[l]);
+            let mut de = 0.0;
+            let mut dw = 0.0;
+            for (i, &j) in watched.iter().enumerate() {
+                de += e[i] * er[j];
+                dw += a[i] * pr[j];
+            }
+            if de <= self.budget_energy && dw <= self.budget_w {
+                return k;
             }
         }
-        for l in 0..nl {
-            if de[l] <= self.budget_energy && dw[l] <= self.budget_w {
-                return self.levels[l];
-            }
-        }
-        self.levels[nl - 1]
+        *self.levels.last().expect("a schedule has levels")
     }
 }
 

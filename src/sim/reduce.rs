@@ -26,8 +26,11 @@
 
 use nalgebra::{DMatrix, DVector, SymmetricEigen};
 
-/// Modes of the loaded beam kept by default.
-pub const MODES: usize = 10;
+/// Fewest modes of the loaded beam kept.
+pub const MODES: usize = 3;
+/// Share of a load's static attachment displacement that the truncated
+/// modes may carry.
+pub const TRUNCATION: f64 = 1.5e-4;
 
 /// A reduced beam: its modes as combinations of the full model's modes.
 #[derive(Debug, Clone)]
@@ -93,6 +96,7 @@ pub fn reduce(
     let uu = DVector::from_column_slice(u);
     let mass = DMatrix::identity(n, n) + &uu * uu.transpose() * added_mass.max(0.0);
     let chol = mass
+        .clone()
         .cholesky()
         .expect("the loaded mass is positive definite");
     let l = chol.l();
@@ -106,6 +110,33 @@ pub fn reduce(
     let mut order: Vec<usize> = (0..n).collect();
     order.sort_by(|&i, &j| eig.eigenvalues[i].total_cmp(&eig.eigenvalues[j]));
     let modal = |i: usize| linv.transpose() * eig.eigenvectors.column(i);
+    // how much of each load's static attachment displacement the loaded
+    // modes beyond the first m carry: what a truncation after m modes
+    // leaves to the static correction alone
+    let modes = {
+        let phis: Vec<DVector<f64>> = order.iter().map(|&i| modal(i)).collect();
+        let mut keep = modes.min(n - 1);
+        for v in loads.iter().copied().chain(std::iter::once(u)) {
+            if v.iter().all(|x| *x == 0.0) {
+                continue;
+            }
+            let sv = statics(v);
+            let msv = &mass * &sv;
+            let c: Vec<f64> = phis
+                .iter()
+                .map(|p| (p.dot(&uu) * p.dot(&msv)).abs())
+                .collect();
+            let total: f64 = c.iter().sum();
+            let mut tail = total;
+            let mut m = 0;
+            while m < c.len() && tail > TRUNCATION * total {
+                tail -= c[m];
+                m += 1;
+            }
+            keep = keep.max(m);
+        }
+        keep.min(n - 1)
+    };
     let mut candidates: Vec<DVector<f64>> = vec![statics(u)];
     candidates.extend(order.iter().take(modes).map(|&i| modal(i)));
     for v in loads {

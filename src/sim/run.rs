@@ -758,6 +758,18 @@ impl Driver {
         }
     }
 
+    /// [`Driver::look`] without the joint-1 angle (zero, or NaN where the
+    /// arms cannot reach): the event scan's samples.
+    fn scan_look(&self, pr: &Probe, t: f64) -> Look {
+        match self.system.transmission.dyad() {
+            Some(d) => {
+                let arm = self.system.controller.arm(t);
+                super::lean::dyad_look(d, self.system.x_a, pr.w, pr.wd, &arm)
+            }
+            None => self.look(pr, t),
+        }
+    }
+
     /// Margin, reach and joint-1 motion from the functionals at time t.
     fn look(&self, pr: &Probe, t: f64) -> Look {
         let arm = self.system.controller.arm(t);
@@ -1061,7 +1073,7 @@ impl Driver {
         let h = t1 - t;
         let dp = self.dense_probe(t1);
         let look_at = |drv: &Driver, theta: f64| -> Look {
-            drv.look(&Self::probe_at(&dp, theta), t + theta * h)
+            drv.scan_look(&Self::probe_at(&dp, theta), t + theta * h)
         };
         // sample points: at most 1e-3 s and the output step apart
         let spacing = self.dt_out.min(1.0e-3);
@@ -1107,7 +1119,7 @@ impl Driver {
                     let te = Self::bisect(prev_theta, theta, prev.phi1_dot, |th| {
                         look_at(self, th).phi1_dot
                     });
-                    let le = look_at(self, te);
+                    let le = self.look(&Self::probe_at(&dp, te), t + te * h);
                     let mut peak = self.reach_peak.max(prev.reach).max(le.reach);
                     if let Some((tr, r)) = turn {
                         if tr <= te {
