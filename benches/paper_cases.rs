@@ -1,5 +1,6 @@
 //! Wall time of the six paper cases, each 10 s simulated at the default
-//! (MODEL.md-converged) accuracy. Run with `cargo bench --bench paper_cases`.
+//! (MODEL.md-converged) accuracy, on the full beam (the default) and on the
+//! reduced one. Run with `cargo bench --bench paper_cases`.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
@@ -11,6 +12,17 @@ fn paper_cases(c: &mut Criterion) {
     g.sample_size(30);
     for cs in CASES {
         let model = case(cs.name).unwrap();
+        g.bench_function(cs.name, |b| b.iter(|| simulate(black_box(&model)).unwrap()));
+    }
+    g.finish();
+    // the same cases on the reduced beam (solver.reduction = "modal")
+    let mut g = c.benchmark_group("paper_case_10s_reduced");
+    g.sample_size(30);
+    for cs in CASES {
+        let model = case(cs.name)
+            .unwrap()
+            .with_overrides(&["solver.reduction=\"modal\""])
+            .unwrap();
         g.bench_function(cs.name, |b| b.iter(|| simulate(black_box(&model)).unwrap()));
     }
     g.finish();

@@ -74,8 +74,8 @@ fn compare(name: &str, m: &Model) -> (Gap, Run, Run) {
         assert!((p - q).abs() < 1e-3, "{name}: limit at {p} vs {q}");
     }
     println!(
-        "{name:28} w {:.2e}  decay {:.1e} / {:.1e}  steps {} ({}) vs {}",
-        gap.w, gap.decay_energy, gap.decay_envelope, fs.steps, fs.method, rs.steps
+        "{name:28} w {:.2e}  decay {:.1e} / {:.1e}  steps {} vs {}",
+        gap.w, gap.decay_energy, gap.decay_envelope, fs.steps, rs.steps
     );
     (gap, fast, reference)
 }
@@ -100,10 +100,8 @@ fn assert_close(name: &str, g: &Gap) {
 fn paper_cases_match_the_full_model() {
     for cs in CASES {
         let m = case(cs.name).unwrap();
-        let (g, fast, _) = compare(cs.name, &m);
+        let (g, _, _) = compare(cs.name, &m);
         assert_close(cs.name, &g);
-        // the fast path is what ran
-        assert_eq!(fast.summary.method, "rk4", "{}", cs.name);
     }
 }
 

@@ -1,7 +1,6 @@
 //! Simulation: the coupled ODE, its stiff integrator, the run with its events
 //! and outputs, the scores, and the linear modal analysis.
 
-pub mod explicit;
 pub mod integrator;
 mod lean;
 pub mod modal;

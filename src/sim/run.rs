@@ -4,8 +4,7 @@
 //!
 //! The seam that everything else calls is [`simulate`].
 
-use super::explicit::Schedule;
-use super::integrator::{dense_value, Rk4, Rodas, StiffSystem};
+use super::integrator::{dense_value, Rodas, StiffSystem};
 use super::reduce::{reduce, Reduction, MODES};
 use super::scores::{score, steady_amplitude, Scores};
 use super::system::{Coupled, Forcing, Probe, QUADRATURES};
@@ -160,8 +159,6 @@ pub struct Summary {
     pub rejected_steps: usize,
     /// Right-hand-side evaluations (not counting Jacobian differences).
     pub rhs_evaluations: usize,
-    /// Integration method: "rodas", or "rk4" (the reduced beam where it is not stiff).
-    pub method: &'static str,
     /// Simulated time actually run, s.
     pub end_time: f64,
     /// Wall-clock time of the run, s.
@@ -398,40 +395,14 @@ pub fn simulate(model: &Model) -> Result<Run, SimError> {
 /// [`simulate`] with run options.
 pub fn simulate_with(model: &Model, opts: RunOptions) -> Result<Run, SimError> {
     let start = Instant::now();
-    let run = run_once(model, &opts, start, true)?;
-    // RK4 where the schedule allowed it; should it still have gone wrong
-    // (a breakdown, or an audit that does not close), RODAS does the run
-    let wall_limited = opts
-        .wall_limit_s
-        .is_some_and(|l| start.elapsed().as_secs_f64() > l);
-    let failed = run.summary.status == Status::Diverged && !wall_limited
-        || run.summary.energy_audit_residual > AUDIT_LIMIT
-        || !run.summary.energy_audit_residual.is_finite();
-    if run.summary.method == "rk4" && failed {
-        return run_once(model, &opts, start, false);
-    }
-    Ok(run)
-}
-
-/// MODEL.md's bound on the energy audit, relative to E(0).
-const AUDIT_LIMIT: f64 = 1.0e-6;
-
-fn run_once(
-    model: &Model,
-    opts: &RunOptions,
-    start: Instant,
-    allow_explicit: bool,
-) -> Result<Run, SimError> {
     let Assembly {
         mut system,
         y0,
         e0,
         energy_scale,
         omega,
-        reduction,
         ..
     } = assemble_reduced(model)?;
-    let reduced = reduction.is_some();
     let layout = system.layout;
     let n = layout.n;
     // error allowance: an energy scale for every state (a run that never
@@ -464,37 +435,8 @@ fn run_once(
     }
     system.set_error_scale(scale);
 
-    let explicit = if reduced && allow_explicit {
-        Schedule::new(
-            &system,
-            &y0,
-            model.simulation.output_step,
-            model.simulation.duration,
-            tol,
-            e_ref,
-            rest_added_mass(
-                &system.transmission,
-                &system.generator,
-                system.x_a,
-                system.controller.arm(0.0).l2,
-                model.initial.w_attach,
-            ),
-        )
-    } else {
-        None
-    };
     let mut drv = Driver::new(model, system, y0, e0);
-    match explicit {
-        Some(schedule) => {
-            drv.stepper = Stepper::Rk4 {
-                rk: Rk4::new(layout.len),
-                schedule,
-                h: 0.0,
-            };
-            drv.run_explicit(opts, start);
-        }
-        None => drv.run(opts, start),
-    }
+    drv.run(&opts, start);
     let series = std::mem::take(&mut drv.series);
     let sc: Scores = score(&series.t, &series.w_attach, &series.beam_energy);
     let a = layout.audit;
@@ -538,58 +480,11 @@ fn run_once(
         envelope_peaks: sc.envelope_peaks,
         steps: drv.steps,
         rejected_steps: drv.rejected,
-        rhs_evaluations: drv.stepper.evaluations(),
-        method: if drv.stepper.is_explicit() {
-            "rk4"
-        } else {
-            "rodas"
-        },
+        rhs_evaluations: drv.rodas.evaluations,
         end_time: drv.t,
         wall_time_s: start.elapsed().as_secs_f64(),
     };
     Ok(Run { series, summary })
-}
-
-/// The integration method of a run: RODAS, or RK4 on a schedule where the
-/// model is not stiff at the output step (the reduced beam).
-enum Stepper {
-    Rodas(Rodas),
-    Rk4 {
-        rk: Rk4,
-        schedule: Schedule,
-        /// Step size in the current output interval, s.
-        h: f64,
-    },
-}
-
-impl Stepper {
-    fn y1(&self) -> &[f64] {
-        match self {
-            Stepper::Rodas(r) => &r.y1,
-            Stepper::Rk4 { rk, .. } => &rk.y1,
-        }
-    }
-    fn y1_mut(&mut self) -> &mut Vec<f64> {
-        match self {
-            Stepper::Rodas(r) => &mut r.y1,
-            Stepper::Rk4 { rk, .. } => &mut rk.y1,
-        }
-    }
-    fn dense(&self) -> &[Vec<f64>; 2] {
-        match self {
-            Stepper::Rodas(r) => &r.dense,
-            Stepper::Rk4 { rk, .. } => &rk.dense,
-        }
-    }
-    fn evaluations(&self) -> usize {
-        match self {
-            Stepper::Rodas(r) => r.evaluations,
-            Stepper::Rk4 { rk, .. } => rk.evaluations,
-        }
-    }
-    fn is_explicit(&self) -> bool {
-        matches!(self, Stepper::Rk4 { .. })
-    }
 }
 
 /// Scalar dense output of one functional over a step.
@@ -625,7 +520,7 @@ struct Recorded {
 /// The stepping loop's state.
 struct Driver {
     system: Coupled,
-    stepper: Stepper,
+    rodas: Rodas,
     t: f64,
     y: Vec<f64>,
     pr: Probe,
@@ -674,7 +569,7 @@ impl Driver {
             0.0
         };
         let mut d = Driver {
-            stepper: Stepper::Rodas(Rodas::new(len)),
+            rodas: Rodas::new(len),
             t: 0.0,
             y: y0,
             pr,
@@ -867,10 +762,7 @@ impl Driver {
             }
             let t = self.t;
             let y = std::mem::take(&mut self.y);
-            let Stepper::Rodas(rodas) = &mut self.stepper else {
-                unreachable!("the stiff loop runs RODAS")
-            };
-            let attempt = rodas.attempt(&mut self.system, t, &y, step);
+            let attempt = self.rodas.attempt(&mut self.system, t, &y, step);
             self.y = y;
             let err = match attempt {
                 Ok(e) => e,
@@ -908,86 +800,6 @@ impl Driver {
         }
     }
 
-    /// The stepping loop of the explicit method: each output interval in
-    /// equal RK4 steps, as many as the schedule asks for, landing on the
-    /// output points (and on the controller's breakpoints).
-    fn run_explicit(&mut self, opts: &RunOptions, start: Instant) {
-        let pr = self.pr;
-        self.record(0.0, None, &pr);
-        self.next_out = 1;
-        let watches = self.system.controller.watches_extrema();
-        let mut planned_for = f64::NAN;
-        while self.t < self.t_end && self.status == Status::Ok {
-            if self.steps + self.rejected >= self.max_steps {
-                self.fail(
-                    Status::Diverged,
-                    format!(
-                        "step budget solver.max_steps = {} exhausted at t = {:.6} s",
-                        self.max_steps, self.t
-                    ),
-                );
-                break;
-            }
-            if let Some(limit) = opts.wall_limit_s {
-                if (self.steps + self.rejected) % 64 == 0 && start.elapsed().as_secs_f64() > limit {
-                    self.fail(
-                        Status::Diverged,
-                        format!(
-                            "wall-clock limit of {limit} s exceeded at t = {:.6} s",
-                            self.t
-                        ),
-                    );
-                    break;
-                }
-            }
-            let t = self.t;
-            let grid = if self.next_out < self.n_out {
-                (self.next_out as f64 * self.dt_out).min(self.t_end)
-            } else {
-                self.t_end
-            };
-            let Stepper::Rk4 { schedule, h, .. } = &mut self.stepper else {
-                unreachable!("the explicit loop runs RK4")
-            };
-            if planned_for != grid {
-                *h = self.dt_out / schedule.substeps(&self.y) as f64;
-                planned_for = grid;
-            }
-            let h_now = *h;
-            let (mut step, mut t1) = if grid - (t + h_now) < 1e-6 * h_now {
-                (grid - t, grid)
-            } else {
-                (h_now, t + h_now)
-            };
-            if let Some(bp) = self.system.controller.next_breakpoint(t) {
-                if bp < t1 - 1e-12 * self.t_end {
-                    step = bp - t;
-                    t1 = bp;
-                }
-            }
-            let y = std::mem::take(&mut self.y);
-            let Stepper::Rk4 { rk, h, .. } = &mut self.stepper else {
-                unreachable!("the explicit loop runs RK4")
-            };
-            let attempt = rk.step(&mut self.system, t, &y, step);
-            self.y = y;
-            if attempt.is_err() {
-                self.rejected += 1;
-                *h = step * 0.25;
-                if *h < 1e-13 * self.t_end.max(1.0) {
-                    let reason = format!(
-                        "step size underflow at t = {:.9} s (the state left the model's domain)",
-                        self.t
-                    );
-                    self.fail(Status::Diverged, reason);
-                }
-                continue;
-            }
-            self.steps += 1;
-            self.finish_step(t, t1, watches);
-        }
-    }
-
     /// Set to zero the states that have decayed 1e-30 below their error
     /// allowance. An overdamped beam mode decays to subnormal numbers within
     /// a fraction of a second when nothing re-excites it, and subnormal
@@ -1006,10 +818,10 @@ impl Driver {
     fn dense_probe(&self, t1: f64) -> [Dense4; 5] {
         let sys = &self.system;
         let p0 = self.pr;
-        let p1 = sys.probe(t1, self.stepper.y1());
+        let p1 = sys.probe(t1, &self.rodas.y1);
         // dense coefficients are increments: no constant term
-        let d2 = sys.probe_linear(&self.stepper.dense()[0]);
-        let d3 = sys.probe_linear(&self.stepper.dense()[1]);
+        let d2 = sys.probe_linear(&self.rodas.dense[0]);
+        let d3 = sys.probe_linear(&self.rodas.dense[1]);
         let f = |g: fn(&Probe) -> f64| Dense4 {
             y0: g(&p0),
             y1: g(&p1),
@@ -1036,7 +848,7 @@ impl Driver {
 
     /// Dense state at fraction theta of the last step, into `ydense`.
     fn dense_state(&mut self, theta: f64) {
-        let (y1, [d2, d3]) = (self.stepper.y1(), self.stepper.dense());
+        let (y1, [d2, d3]) = (&self.rodas.y1, &self.rodas.dense);
         if theta == 1.0 {
             self.ydense.copy_from_slice(y1);
             return;
@@ -1185,7 +997,7 @@ impl Driver {
                 );
             }
         } else {
-            std::mem::swap(&mut self.y, self.stepper.y1_mut());
+            std::mem::swap(&mut self.y, &mut self.rodas.y1);
             self.t = t1;
             self.flush_negligible();
             self.pr = self.system.probe(self.t, &self.y);
