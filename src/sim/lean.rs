@@ -35,7 +35,7 @@ pub fn dyad_outputs(
     let l2 = arm.l2;
     let inv_r = 1.0 / r;
     let cos_a = (l1 * l1 + r * r - l2 * l2) * (0.5 / l1) * inv_r;
-    if !(cos_a.abs() < 1.0) {
+    if cos_a.is_nan() || cos_a.abs() >= 1.0 {
         return None;
     }
     let sin_a = d.branch * (1.0 - cos_a * cos_a).sqrt();
