@@ -32,17 +32,23 @@ pub fn push_exp(out: &mut String, v: f64) {
         &mantissa[..dot],
         mantissa.get(dot + 1..).unwrap_or_default(),
     );
-    // the significant digits and the decimal exponent of the first one
-    let mut digits = [0u8; 40];
-    let mut nd = 0;
+    // the significant digits and the decimal exponent of the first one,
+    // written into one buffer: sign, d, '.', up to 16 more digits, 'e', sign
+    // and up to 3 exponent digits fit in 32 bytes
+    let mut o = [0u8; 48];
+    let mut len = 0;
+    if v < 0.0 {
+        o[0] = b'-';
+        len = 1;
+    }
+    let first = len;
     let mut e10: i32;
-    let lead = int.iter().position(|&c| c != b'0');
-    match lead {
+    match int.iter().position(|&c| c != b'0') {
         Some(i) => {
             e10 = (int.len() - i) as i32 - 1 + exp;
             for &c in int[i..].iter().chain(frac) {
-                digits[nd] = c;
-                nd += 1;
+                o[len] = c;
+                len += 1;
             }
         }
         None => {
@@ -52,27 +58,25 @@ pub fn push_exp(out: &mut String, v: f64) {
                 .expect("a non-zero value has a non-zero digit");
             e10 = -(i as i32) - 1 + exp;
             for &c in &frac[i..] {
-                digits[nd] = c;
-                nd += 1;
+                o[len] = c;
+                len += 1;
             }
         }
     }
-    while nd > 1 && digits[nd - 1] == b'0' {
-        nd -= 1;
+    while len > first + 1 && o[len - 1] == b'0' {
+        len -= 1;
     }
-    if v < 0.0 {
-        out.push('-');
+    if len > first + 1 {
+        // make room for the point after the first digit
+        o.copy_within(first + 1..len, first + 2);
+        o[first + 1] = b'.';
+        len += 1;
     }
-    out.push(digits[0] as char);
-    if nd > 1 {
-        out.push('.');
-        for &c in &digits[1..nd] {
-            out.push(c as char);
-        }
-    }
-    out.push('e');
+    o[len] = b'e';
+    len += 1;
     if e10 < 0 {
-        out.push('-');
+        o[len] = b'-';
+        len += 1;
         e10 = -e10;
     }
     let mut ebuf = [0u8; 4];
@@ -86,8 +90,10 @@ pub fn push_exp(out: &mut String, v: f64) {
         }
     }
     for &c in &ebuf[k..] {
-        out.push(c as char);
+        o[len] = c;
+        len += 1;
     }
+    out.push_str(std::str::from_utf8(&o[..len]).expect("ASCII digits"));
 }
 
 /// Whether the exact decimal expansion of a finite non-zero `v` may have as
