@@ -2,7 +2,9 @@
 //! and outputs, the scores, and the linear modal analysis.
 
 pub mod integrator;
+mod lean;
 pub mod modal;
+pub mod reduce;
 pub mod run;
 pub mod scores;
 pub mod system;

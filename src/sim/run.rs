@@ -5,9 +5,10 @@
 //! The seam that everything else calls is [`simulate`].
 
 use super::integrator::{dense_value, Rodas, StiffSystem};
+use super::reduce::{reduce, Reduction, MODES};
 use super::scores::{score, steady_amplitude, Scores};
 use super::system::{Coupled, Forcing, Probe, QUADRATURES};
-use crate::config::{ConfigError, ExcitationKind, Model};
+use crate::config::{ConfigError, ExcitationKind, Model, ReductionKind};
 use crate::control::{self, Extremum};
 use crate::model::beam::{Beam, BeamError};
 use crate::model::generator::{Circuit, Generator};
@@ -216,10 +217,25 @@ pub struct Assembly {
     pub energy_scale: f64,
     /// Initial joint-1 angle, rad.
     pub phi1_0: f64,
+    /// Circular frequencies of the modes the system integrates, rad/s (the
+    /// beam's own, or the reduced model's).
+    pub omega: Vec<f64>,
+    /// The reduction, if the system runs on a reduced beam.
+    pub reduction: Option<Reduction>,
 }
 
-/// Build the coupled system and its initial state from a validated model.
+/// Build the coupled system and its initial state from a validated model,
+/// on the full finite-element beam.
 pub fn assemble(model: &Model) -> Result<Assembly, SimError> {
+    assemble_as(model, ReductionKind::None)
+}
+
+/// [`assemble`] on the beam model that `solver.reduction` names.
+pub fn assemble_reduced(model: &Model) -> Result<Assembly, SimError> {
+    assemble_as(model, model.solver.reduction)
+}
+
+fn assemble_as(model: &Model, kind: ReductionKind) -> Result<Assembly, SimError> {
     model.validate()?;
     let beam = Beam::new(&model.beam)?;
     let m = &model.mechanism;
@@ -268,6 +284,11 @@ pub fn assemble(model: &Model) -> Result<Assembly, SimError> {
     } else {
         vec![0.0; n]
     };
+    let static_energy = forcing.as_ref().map_or(0.0, |f| {
+        (0..n)
+            .map(|k| 0.5 * (f.amplitude * f.ue[k] / beam.omega[k]).powi(2))
+            .sum()
+    });
     let x_a = beam.node_x[m.attach_node - 1];
     let transmission = Transmission::new(m, x_a);
     let w0 = model.initial.w_attach;
@@ -294,16 +315,52 @@ pub fn assemble(model: &Model) -> Result<Assembly, SimError> {
     if model.is_gear() {
         generator = generator.on_shaft();
     }
+    let reduction = match kind {
+        ReductionKind::None => None,
+        ReductionKind::Modal => {
+            let ue = forcing.as_ref().map_or(&[][..], |f| &f.ue[..]);
+            Some(reduce(
+                &beam.omega,
+                &u,
+                rest_added_mass(&transmission, &generator, x_a, m.l2, w0),
+                &[&uf, ue, &fg],
+                MODES,
+            ))
+        }
+    };
+    let (omega, damp, u, fg, unit, forcing) = match &reduction {
+        None => (
+            beam.omega.clone(),
+            beam.modal_damping(),
+            u,
+            fg,
+            unit,
+            forcing,
+        ),
+        Some(r) => {
+            let (a, b) = beam.rayleigh;
+            let u = r.project(&u);
+            let forcing = forcing.map(|f| {
+                let ue = r.project(&f.ue);
+                let s_ue = u.iter().zip(&ue).map(|(a, b)| a * b).sum();
+                Forcing { ue, s_ue, ..f }
+            });
+            (
+                r.omega.clone(),
+                r.omega.iter().map(|w| a + b * w * w).collect(),
+                u,
+                r.project(&fg),
+                r.project(&unit),
+                forcing,
+            )
+        }
+    };
+    let n = omega.len();
     let phi1_0 = placement.phi[0];
     let controller = control::from_model(model, phi1_0);
-    let static_energy = forcing.as_ref().map_or(0.0, |f| {
-        (0..n)
-            .map(|k| 0.5 * (f.amplitude * f.ue[k] / beam.omega[k]).powi(2))
-            .sum()
-    });
     let system = Coupled::new(
-        &beam.omega,
-        beam.modal_damping(),
+        &omega,
+        damp,
         u,
         fg,
         transmission,
@@ -327,7 +384,23 @@ pub fn assemble(model: &Model) -> Result<Assembly, SimError> {
         e0,
         energy_scale,
         phi1_0,
+        omega,
+        reduction,
     })
+}
+
+/// The transmission's added mass at the attachment at rest (`w_a = 0`,
+/// nothing moving), kg; at the initial position if rest is out of reach.
+fn rest_added_mass(tr: &Transmission, gen: &Generator, x_a: f64, l2: f64, w0: f64) -> f64 {
+    let arm = control::ArmState::fixed(l2);
+    let at = |w: f64| {
+        tr.place([x_a, w], l2).ok().map(|pl| {
+            let g = tr.rates(&pl, 0.0, &arm).g;
+            let md = tr.mass_matrix(&pl, gen.joint, gen.rotor_inertia);
+            g[0] * (md[0][0] * g[0] + md[0][1] * g[1]) + g[1] * (md[1][0] * g[0] + md[1][1] * g[1])
+        })
+    };
+    at(0.0).or_else(|| at(w0)).unwrap_or(0.0)
 }
 
 /// Run a model to its end time, the hard limit, or a breakdown.
@@ -339,13 +412,13 @@ pub fn simulate(model: &Model) -> Result<Run, SimError> {
 pub fn simulate_with(model: &Model, opts: RunOptions) -> Result<Run, SimError> {
     let start = Instant::now();
     let Assembly {
-        beam,
         mut system,
         y0,
         e0,
         energy_scale,
+        omega,
         ..
-    } = assemble(model)?;
+    } = assemble_reduced(model)?;
     let layout = system.layout;
     let n = layout.n;
     // error allowance: an energy scale for every state (a run that never
@@ -357,11 +430,11 @@ pub fn simulate_with(model: &Model, opts: RunOptions) -> Result<Run, SimError> {
         1.0e-30
     };
     let amp = (2.0 * e_ref).sqrt();
-    let omega1 = beam.omega[0];
+    let omega1 = omega[0];
     let gen = system.generator;
     let mut scale = vec![0.0; layout.len];
     for k in 0..n {
-        scale[k] = tol * amp / beam.omega[k];
+        scale[k] = tol * amp / omega[k];
         scale[n + k] = tol * amp;
     }
     if let Some(ic) = layout.current {
@@ -598,6 +671,18 @@ impl Driver {
         }
     }
 
+    /// [`Driver::look`] without the joint-1 angle (zero, or NaN where the
+    /// arms cannot reach): the event scan's samples.
+    fn scan_look(&self, pr: &Probe, t: f64) -> Look {
+        match self.system.transmission.dyad() {
+            Some(d) => {
+                let arm = self.system.controller.arm(t);
+                super::lean::dyad_look(d, self.system.x_a, pr.w, pr.wd, &arm)
+            }
+            None => self.look(pr, t),
+        }
+    }
+
     /// Margin, reach and joint-1 motion from the functionals at time t.
     fn look(&self, pr: &Probe, t: f64) -> Look {
         let arm = self.system.controller.arm(t);
@@ -783,9 +868,13 @@ impl Driver {
 
     /// Dense state at fraction theta of the last step, into `ydense`.
     fn dense_state(&mut self, theta: f64) {
-        let r = &self.rodas;
+        let (y1, [d2, d3]) = (&self.rodas.y1, &self.rodas.dense);
+        if theta == 1.0 {
+            self.ydense.copy_from_slice(y1);
+            return;
+        }
         for i in 0..self.ydense.len() {
-            self.ydense[i] = dense_value(self.y[i], r.y1[i], r.dense[0][i], r.dense[1][i], theta);
+            self.ydense[i] = dense_value(self.y[i], y1[i], d2[i], d3[i], theta);
         }
     }
 
@@ -816,11 +905,11 @@ impl Driver {
         let h = t1 - t;
         let dp = self.dense_probe(t1);
         let look_at = |drv: &Driver, theta: f64| -> Look {
-            drv.look(&Self::probe_at(&dp, theta), t + theta * h)
+            drv.scan_look(&Self::probe_at(&dp, theta), t + theta * h)
         };
         // sample points: at most 1e-3 s and the output step apart
         let spacing = self.dt_out.min(1.0e-3);
-        let m = ((h / spacing).ceil() as usize).max(1);
+        let m = ((h / spacing * (1.0 - 1e-12)).ceil() as usize).max(1);
         let mut prev_theta = 0.0;
         let mut prev = look_at(self, 0.0);
         let mut cut: Option<f64> = None; // truncate the step here (ramp start)
@@ -862,7 +951,7 @@ impl Driver {
                     let te = Self::bisect(prev_theta, theta, prev.phi1_dot, |th| {
                         look_at(self, th).phi1_dot
                     });
-                    let le = look_at(self, te);
+                    let le = self.look(&Self::probe_at(&dp, te), t + te * h);
                     let mut peak = self.reach_peak.max(prev.reach).max(le.reach);
                     if let Some((tr, r)) = turn {
                         if tr <= te {

@@ -1,0 +1,260 @@
+//! The interaction of the dyad with the beam as the integrator needs it:
+//! the force on the attachment coordinate, the electrical rates and the
+//! audit's powers, in one pass and without the joint angles (whose
+//! `atan2` the right-hand side never needs).
+//!
+//! The arithmetic is that of [`Coupled::interact`](super::system::Coupled::interact)
+//! (the dyad's closed-form pose, its rates, mass matrix and velocity
+//! forces), with each divisor inverted once; the unit test below holds the
+//! two to round-off.
+
+use super::system::{Probe, NOUT};
+use crate::control::ArmState;
+use crate::model::dyad::Dyad;
+use crate::model::generator::Generator;
+use crate::model::mechanism::{Friction, Look};
+
+/// `[force, electrical rates (2), P_j, P_a, P_f]` of a dyad at the
+/// functionals `pr`, or `None` where the arms cannot reach the beam.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+pub fn dyad_outputs(
+    d: &Dyad,
+    gen: &Generator,
+    friction: &Friction,
+    x_a: f64,
+    gravity: f64,
+    s: f64,
+    pr: &Probe,
+    arm: &ArmState,
+) -> Option<[f64; NOUT]> {
+    // pose (Dyad::pose), with one reciprocal per divisor
+    let dv = [x_a - d.pivot[0], pr.w - d.pivot[1]];
+    let r = (dv[0] * dv[0] + dv[1] * dv[1]).sqrt();
+    let l1 = d.l1;
+    let l2 = arm.l2;
+    let inv_r = 1.0 / r;
+    let cos_a = (l1 * l1 + r * r - l2 * l2) * (0.5 / l1) * inv_r;
+    if cos_a.is_nan() || cos_a.abs() >= 1.0 {
+        return None;
+    }
+    let sin_a = d.branch * (1.0 - cos_a * cos_a).sqrt();
+    let (dx, dy) = (dv[0] * inv_r, dv[1] * inv_r);
+    let e1 = [dx * cos_a - dy * sin_a, dy * cos_a + dx * sin_a];
+    let inv_l2 = 1.0 / l2;
+    let e12 = [(dv[0] - l1 * e1[0]) * inv_l2, (dv[1] - l1 * e1[1]) * inv_l2];
+    let e1p = [-e1[1], e1[0]];
+    let e12p = [-e12[1], e12[0]];
+    // rates (Dyad::rates): three solves with one Jacobian
+    let j1 = [l1 * e1p[0] + l2 * e12p[0], l1 * e1p[1] + l2 * e12p[1]];
+    let j2 = [l2 * e12p[0], l2 * e12p[1]];
+    let inv_det = 1.0 / (j1[0] * j2[1] - j2[0] * j1[1]);
+    let solve = |rhs: [f64; 2]| {
+        [
+            (rhs[0] * j2[1] - j2[0] * rhs[1]) * inv_det,
+            (j1[0] * rhs[1] - rhs[0] * j1[1]) * inv_det,
+        ]
+    };
+    let (l2d, l2dd) = (arm.l2_dot, arm.l2_ddot);
+    let pd = solve([-e12[0] * l2d, pr.wd - e12[1] * l2d]);
+    let g = [-j2[0] * inv_det, j1[0] * inv_det];
+    let th2d = pd[0] + pd[1];
+    let p1 = pd[0] * pd[0];
+    let p2 = th2d * th2d;
+    let b = [
+        -l1 * e1[0] * p1 + l2dd * e12[0] + 2.0 * l2d * e12p[0] * th2d - l2 * e12[0] * p2,
+        -l1 * e1[1] * p1 + l2dd * e12[1] + 2.0 * l2d * e12p[1] * th2d - l2 * e12[1] * p2,
+    ];
+    let gb = solve(b);
+    let gamma = [-gb[0], -gb[1]];
+    // mass matrix (Dyad::mass_matrix)
+    let [m1, m2] = d.mass;
+    let [ji1, ji2] = d.inertia;
+    let [c1, c2] = d.com;
+    let cos2 = e1[0] * e12[0] + e1[1] * e12[1];
+    let mut m11 = m1 * c1 * c1 + ji1 + m2 * (l1 * l1 + c2 * c2 + 2.0 * l1 * c2 * cos2) + ji2;
+    let m12 = m2 * (c2 * c2 + l1 * c2 * cos2) + ji2;
+    let mut m22 = m2 * c2 * c2 + ji2;
+    if gen.joint == 1 {
+        m11 += gen.rotor_inertia;
+    } else {
+        m22 += gen.rotor_inertia;
+    }
+    let md = [[m11, m12], [m12, m22]];
+    // velocity and gravity forces
+    let sin2 = e1[0] * e12[1] - e1[1] * e12[0];
+    let h = m2 * l1 * c2 * sin2;
+    let cv = [
+        -h * (2.0 * pd[0] * pd[1] + pd[1] * pd[1]),
+        h * pd[0] * pd[0],
+    ];
+    let gv = if gravity != 0.0 {
+        let a2 = gravity * m2 * c2 * e12[0];
+        [gravity * (m1 * c1 + m2 * l1) * e1[0] + a2, a2]
+    } else {
+        [0.0; 2]
+    };
+    // generator and friction (Coupled::interact)
+    let circuit = gen.circuit(pr.e, gen.omega(pd));
+    let current = circuit.current;
+    let qe = gen.joint_torque(current);
+    let qf = friction.torques(pd);
+    let q = [qe[0] + qf[0], qe[1] + qf[1]];
+    let mv = |v: [f64; 2]| {
+        [
+            md[0][0] * v[0] + md[0][1] * v[1],
+            md[1][0] * v[0] + md[1][1] * v[1],
+        ]
+    };
+    let mg = mv(g);
+    let added_mass = g[0] * mg[0] + g[1] * mg[1];
+    let mgam = mv(gamma);
+    let x0 = [
+        mgam[0] + cv[0] + gv[0] - q[0],
+        mgam[1] + cv[1] + gv[1] - q[1],
+    ];
+    let f = -(g[0] * x0[0] + g[1] * x0[1]);
+    let w_ddot = (pr.p + s * f) / (1.0 + added_mass * s);
+    let force = f - added_mass * w_ddot;
+    let actuator_power = if l2d != 0.0 {
+        // Dyad::length_force: J^T mu = x, F = -e12 . mu
+        let x = [x0[0] + mg[0] * w_ddot, x0[1] + mg[1] * w_ddot];
+        let mu = [
+            (x[0] * j2[1] - j1[1] * x[1]) * inv_det,
+            (j1[0] * x[1] - x[0] * j2[0]) * inv_det,
+        ];
+        -(e12[0] * mu[0] + e12[1] * mu[1]) * l2d
+    } else {
+        0.0
+    };
+    Some([
+        force,
+        circuit.rates[0],
+        circuit.rates[1],
+        gen.joule_power(current),
+        actuator_power,
+        -(qf[0] * pd[0] + qf[1] * pd[1]),
+    ])
+}
+
+/// [`Transmission::look`](crate::model::mechanism::Transmission::look) of a
+/// dyad without the joint-1 angle (NaN where the arms cannot reach, zero
+/// otherwise): what the event scan needs at every sample.
+#[inline]
+pub fn dyad_look(d: &Dyad, x_a: f64, w: f64, w_dot: f64, arm: &ArmState) -> Look {
+    let dv = [x_a - d.pivot[0], w - d.pivot[1]];
+    let reach = (dv[0] * dv[0] + dv[1] * dv[1]).sqrt();
+    let margin = d.margin(reach, arm.l2);
+    let reach_rate = (w - d.pivot[1]) * w_dot / reach;
+    let outer = d.l1 + arm.l2 - reach;
+    let inner = reach - (d.l1 - arm.l2).abs();
+    let margin_rate = if outer <= inner {
+        arm.l2_dot - reach_rate
+    } else {
+        reach_rate - (d.l1 - arm.l2).signum() * -arm.l2_dot
+    };
+    let (l1, l2) = (d.l1, arm.l2);
+    let cos_a = (l1 * l1 + reach * reach - l2 * l2) / (2.0 * l1 * reach);
+    let (phi1, phi1_dot) = if cos_a.abs() < 1.0 {
+        let sin_a = d.branch * (1.0 - cos_a * cos_a).sqrt();
+        let (dx, dy) = (dv[0] / reach, dv[1] / reach);
+        let e1 = [dx * cos_a - dy * sin_a, dy * cos_a + dx * sin_a];
+        let e12 = [(dv[0] - l1 * e1[0]) / l2, (dv[1] - l1 * e1[1]) / l2];
+        let e1p = [-e1[1], e1[0]];
+        let e12p = [-e12[1], e12[0]];
+        let j1 = [l1 * e1p[0] + l2 * e12p[0], l1 * e1p[1] + l2 * e12p[1]];
+        let j2 = [l2 * e12p[0], l2 * e12p[1]];
+        let rhs = [-e12[0] * arm.l2_dot, w_dot - e12[1] * arm.l2_dot];
+        let det = j1[0] * j2[1] - j2[0] * j1[1];
+        (0.0, (rhs[0] * j2[1] - j2[0] * rhs[1]) / det)
+    } else {
+        (f64::NAN, f64::NAN)
+    };
+    Look {
+        margin,
+        margin_rate,
+        reach,
+        phi1,
+        phi1_dot,
+        wd: w_dot,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::cases::case;
+    use crate::sim::run::assemble;
+
+    /// The lean outputs are the full interaction's to round-off (the force
+    /// is a difference of larger terms), over
+    /// states near and far from rest, moving arms and every generator.
+    #[test]
+    fn same_outputs_as_the_full_interaction() {
+        let sets: [&[&str]; 5] = [
+            &[],
+            &["generator.joint=2", "generator.rotor_inertia=0.01"],
+            &[
+                "mechanism.friction_coulomb=[0.01, 0.002]",
+                "mechanism.friction_viscous=[0.001, 0.003]",
+            ],
+            &[
+                "simulation.gravity=9.81",
+                "generator.capacitance=0.05",
+                "generator.inductance=0.0",
+            ],
+            &["mechanism.elbow=\"left\"", "mechanism.pivot_offset=0.05"],
+        ];
+        for name in ["inertial-control", "inertia-free-resistor"] {
+            for set in sets {
+                let m = case(name).unwrap().with_overrides(set).unwrap();
+                let asm = assemble(&m).unwrap();
+                let sys = &asm.system;
+                let mut pr = sys.probe(0.0, &asm.y0);
+                for k in 0..200 {
+                    let x = k as f64 * 0.37;
+                    pr.w = -0.03 + 0.05 * (x.sin() * 0.5 + 0.5);
+                    pr.wd = 0.4 * (1.3 * x).cos();
+                    pr.p = 30.0 * (0.7 * x).sin();
+                    pr.e = [0.2 * (0.9 * x).cos(), 0.01 * x.sin()];
+                    let mut arm = sys.controller.arm(0.0);
+                    if k % 2 == 1 {
+                        arm.l2 -= 0.001;
+                        arm.l2_dot = -0.01 * x.sin();
+                        arm.l2_ddot = 0.3 * x.cos();
+                    }
+                    if let Some(d) = sys.transmission.dyad() {
+                        let fast = super::dyad_look(d, sys.x_a, pr.w, pr.wd, &arm);
+                        let full = sys.transmission.look(sys.x_a, pr.w, pr.wd, &arm);
+                        for (p, q) in [
+                            (fast.margin, full.margin),
+                            (fast.margin_rate, full.margin_rate),
+                            (fast.reach, full.reach),
+                            (fast.wd, full.wd),
+                        ] {
+                            assert_eq!(p.to_bits(), q.to_bits());
+                        }
+                        assert!(
+                            fast.phi1_dot == full.phi1_dot
+                                || fast.phi1_dot.is_nan() && full.phi1_dot.is_nan()
+                        );
+                        assert_eq!(fast.phi1.is_finite(), full.phi1.is_finite());
+                    }
+                    let a = sys.outputs(&pr, &arm);
+                    let b = sys.outputs_reference(&pr, &arm);
+                    match (a, b) {
+                        (Ok(a), Ok(b)) => {
+                            for (p, q) in a.iter().zip(&b) {
+                                let scale = p.abs().max(q.abs()).max(1e-300);
+                                assert!(
+                                    (p - q).abs() <= 1e-9 * scale,
+                                    "{name} {set:?} {k}: {a:?} {b:?}"
+                                );
+                            }
+                        }
+                        (a, b) => assert_eq!(a.is_ok(), b.is_ok(), "{name} {set:?} {k}"),
+                    }
+                }
+            }
+        }
+    }
+}
