@@ -390,6 +390,9 @@ fn small_force_steady_amplitude_matches_the_linear_frequency_response() {
         assert!(run.summary.settling_time.is_none());
         let sim = run.summary.steady_amplitude_m;
         let lin = linear_frf(&m, f) * force;
+        // the library's frequency response is the same solve
+        let (lib, _) = vamp::sim::modal::frequency_response(&m, f).unwrap();
+        assert!(((lib - lin) / lin).abs() < 1e-9, "library {lib} vs {lin}");
         assert!(
             ((sim - lin) / lin).abs() < 2e-3,
             "{name} {extra:?} at {f} Hz: simulated {sim} m, linear {lin} m"

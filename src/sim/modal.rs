@@ -135,7 +135,8 @@ pub fn frequency_response(model: &Model, freq_hz: f64) -> Result<(f64, f64), Sim
     let domain = || SimError::Setup("the rest state is outside the model's domain".into());
     let a = sys.jacobian_dense(0.0, &rest).map_err(|_| domain())?;
     let mut dy = vec![0.0; sys.layout.len];
-    sys.rhs(0.25 / freq_hz, &rest, &mut dy).map_err(|_| domain())?;
+    sys.rhs(0.25 / freq_hz, &rest, &mut dy)
+        .map_err(|_| domain())?;
     let w = 2.0 * PI * freq_hz;
     let mat = DMatrix::from_fn(ny, ny, |i, j| {
         Complex::new(-a[(i, j)], if i == j { w } else { 0.0 })
@@ -154,7 +155,9 @@ pub fn frequency_response(model: &Model, freq_hz: f64) -> Result<(f64, f64), Sim
             e,
             ..Default::default()
         };
-        sys.observe(&pr, &arm).map(|o| o.current).map_err(|_| domain())
+        sys.observe(&pr, &arm)
+            .map(|o| o.current)
+            .map_err(|_| domain())
     };
     let i = if let Some(ic) = sys.layout.current {
         x[ic]
