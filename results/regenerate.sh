@@ -6,8 +6,8 @@
 #   bash results/regenerate.sh paper map-inertial-control   # some
 set -euo pipefail
 cd "$(dirname "$0")/.."
-cargo build --release --locked
-vamp=target/release/vamp
+[ -n "${VAMP:-}" ] || cargo build --release --locked
+vamp=${VAMP:-target/release/vamp}
 declare -A cmd=(
   [paper]="paper"
   [optimise-inertial]="optimise studies/optimise-inertial.toml --quiet"
