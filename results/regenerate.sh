@@ -39,6 +39,14 @@ for f in "${order[@]}"; do
   # shellcheck disable=SC2086
   $vamp ${cmd[$f]} --out "results/$f" > /dev/null
   end=$(date +%s.%N)
+  if [ "$f" = sensitivity-inertial ]; then
+    # the other three methods into the same folder (they share the journal)
+    for m in oat local morris; do
+      # shellcheck disable=SC2086
+      $vamp ${cmd[$f]} --method $m --resume --out "results/$f" > /dev/null
+    done
+    end=$(date +%s.%N)
+  fi
   rm -f "results/$f/.vamp.lock"
   printf '%-32s %8.1f s   vamp %s --out results/%s\n' "$f" "$(echo "$end - $start" | bc)" "${cmd[$f]}" "$f"
 done
