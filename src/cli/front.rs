@@ -4,8 +4,8 @@
 use super::optimise::{design_json, open_journal, pool, progress, write_evaluations, OptimiseArgs};
 use crate::report::plot::{colours, write_figure, Figure, Line, Panel, Stroke};
 use crate::study::evaluate::{Evaluator, Record};
+use crate::study::mixed::relaxed_point;
 use crate::study::pareto::{self, Member, Nsga2, VectorCost};
-use crate::study::space::Point;
 use crate::study::spec::{Sense, SCORES};
 use crate::study::StudySpec;
 use crate::Model;
@@ -21,32 +21,11 @@ struct FrontCost<'a> {
     senses: Vec<Sense>,
 }
 
-impl FrontCost<'_> {
-    fn point(&self, unit: &[f64]) -> Point {
-        let space = &self.ev.space;
-        let vars = &space.variables;
-        let mut combo: Vec<Option<usize>> = vars
-            .iter()
-            .zip(unit)
-            .map(|(v, u)| {
-                let k = v.options().len();
-                (k > 0).then(|| ((u * k as f64).floor() as usize).min(k - 1))
-            })
-            .collect();
-        for i in 0..vars.len() {
-            if !space.active(i, &combo) {
-                combo[i] = None;
-            }
-        }
-        let dims = space.numeric_dims(&combo);
-        let sub: Vec<f64> = dims.iter().map(|&i| unit[i]).collect();
-        space.point(&combo, &sub)
-    }
-}
-
 impl VectorCost for FrontCost<'_> {
     fn evaluate(&self, seq: usize, unit: &[f64]) -> (Vec<f64>, f64) {
-        let e = self.ev.evaluate_point(0, seq, &self.point(unit));
+        let e = self
+            .ev
+            .evaluate_point(0, seq, &relaxed_point(&self.ev.space, unit));
         minimised(&e, &self.senses)
     }
 }
@@ -160,14 +139,10 @@ pub fn front(spec: &StudySpec, base: &Model, out: &Path, args: &OptimiseArgs) ->
         let model = ev
             .model_at_point(&Evaluator::point_of(&k.eval))
             .map_err(anyhow::Error::msg)?;
-        super::files::write_atomic(
-            out.join("knee.toml"),
-            format!(
-                "# knee design of the front of study `{}` (vamp optimise); rerun with\n# vamp simulate --config {}\n{}",
-                spec.study.name,
-                out.join("knee.toml").display(),
-                model.to_toml_string()
-            ),
+        super::optimise::write_design(
+            &out.join("knee.toml"),
+            &format!("knee design of the front of study `{}`", spec.study.name),
+            &model,
         )?;
         knee_json = json!({
             "variables": design_json(&ev, &k.eval),

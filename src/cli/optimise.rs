@@ -198,14 +198,10 @@ pub fn optimise(study: &Path, out: &Path, args: &OptimiseArgs) -> Result<()> {
             "evaluation": { "stream": b.stream, "seq": b.seq },
         });
         report["model"] = serde_json::to_value(&model)?;
-        super::files::write_atomic(
-            out.join("best.toml"),
-            format!(
-                "# best design of study `{}` (vamp optimise); rerun with\n# vamp simulate --config {}\n{}",
-                spec.study.name,
-                out.join("best.toml").display(),
-                model.to_toml_string()
-            ),
+        write_design(
+            &out.join("best.toml"),
+            &format!("best design of study `{}`", spec.study.name),
+            &model,
         )?;
         let run = simulate(&model)?;
         write_figure(out, "best_vs_base", &comparison(&base_run, &run))?;
@@ -300,6 +296,19 @@ pub fn gear_margin_note(spec: &StudySpec, base: &crate::Model) {
             "note: the min_reach_margin constraint is met trivially by the gear, which has no reach limit; it binds only the dyad"
         );
     }
+}
+
+/// A design as a model file that `vamp simulate --config` reruns, with a
+/// comment saying what it is.
+pub fn write_design(path: &Path, what: &str, model: &crate::Model) -> Result<()> {
+    super::files::write_atomic(
+        path,
+        format!(
+            "# {what} (vamp optimise); rerun with\n# vamp simulate --config {}\n{}",
+            path.display(),
+            model.to_toml_string()
+        ),
+    )
 }
 
 /// A design's variables as JSON: numbers, choices as their values, inactive ones left out.

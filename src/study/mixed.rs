@@ -82,31 +82,32 @@ struct Relaxed<'a> {
     cost: &'a dyn PointCost,
 }
 
-impl Relaxed<'_> {
-    fn point(&self, unit: &[f64]) -> Point {
-        let vars = &self.space.variables;
-        let mut combo: Combination = vars
-            .iter()
-            .zip(unit)
-            .map(|(v, u)| {
-                let k = v.options().len();
-                (k > 0).then(|| ((u * k as f64).floor() as usize).min(k - 1))
-            })
-            .collect();
-        for i in 0..vars.len() {
-            if !self.space.active(i, &combo) {
-                combo[i] = None;
-            }
+/// The design of the relaxed encoding at `unit` (one coordinate per
+/// variable; a categorical one picks its choice by equal intervals).
+pub fn relaxed_point(space: &Space, unit: &[f64]) -> Point {
+    let vars = &space.variables;
+    let mut combo: Combination = vars
+        .iter()
+        .zip(unit)
+        .map(|(v, u)| {
+            let k = v.options().len();
+            (k > 0).then(|| ((u * k as f64).floor() as usize).min(k - 1))
+        })
+        .collect();
+    for i in 0..vars.len() {
+        if !space.active(i, &combo) {
+            combo[i] = None;
         }
-        let dims = self.space.numeric_dims(&combo);
-        let sub: Vec<f64> = dims.iter().map(|&i| unit[i]).collect();
-        self.space.point(&combo, &sub)
     }
+    let dims = space.numeric_dims(&combo);
+    let sub: Vec<f64> = dims.iter().map(|&i| unit[i]).collect();
+    space.point(&combo, &sub)
 }
 
 impl UnitCost for Relaxed<'_> {
     fn cost(&self, stream: usize, seq: usize, unit: &[f64]) -> f64 {
-        self.cost.cost(stream, seq, &self.point(unit))
+        self.cost
+            .cost(stream, seq, &relaxed_point(self.space, unit))
     }
 }
 
