@@ -544,3 +544,73 @@ fn rating_scores_follow_their_definitions_on_the_output_grid() {
     assert_eq!(free.summary.peak_actuator_power_w, 0.0);
     assert_eq!(free.summary.actuator_work_j, 0.0);
 }
+
+#[test]
+fn vamp_frf_follows_the_linear_response_resumes_and_names_bad_keys() {
+    let dir = std::env::temp_dir().join(format!("vamp-frf-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let study = dir.join("frf.toml");
+    let text = "[study]\nname = \"frf\"\n[base]\ncase = \"inertial-resistor\"\n[frf]\nf_min = 1.2\nf_max = 3.0\npoints = 5\namplitude = 0.01\nsettle_s = 28.0\nwindow_s = 2.0\n";
+    std::fs::write(&study, text).unwrap();
+    let vamp = |args: &[&str]| {
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_vamp"))
+            .args(args)
+            .output()
+            .unwrap();
+        (
+            o.status.code().unwrap_or(-1),
+            String::from_utf8_lossy(&o.stderr).into_owned(),
+        )
+    };
+    let (a, b) = (dir.join("a"), dir.join("b"));
+    for (out, threads, resume) in [(&a, "1", false), (&b, "2", false), (&a, "2", true)] {
+        let mut args = vec![
+            "frf",
+            study.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--threads",
+            threads,
+            "--quiet",
+        ];
+        if resume {
+            args.push("--resume");
+        }
+        let (code, err) = vamp(&args);
+        assert_eq!(code, 0, "{err}");
+    }
+    let read = |d: &std::path::Path| std::fs::read_to_string(d.join("frf.csv")).unwrap();
+    assert_eq!(read(&a), read(&b));
+    for line in read(&a).lines().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        let (sim, lin): (f64, f64) = (f[2].parse().unwrap(), f[3].parse().unwrap());
+        assert!(((sim - lin) / lin).abs() < 3e-3, "{line}");
+    }
+    for (bad, words) in [
+        ("f_max = 3.0", &["frf.f_max", "above"][..]),
+        ("amplitude = 0.01", &["frf.amplitude", "non-zero"]),
+        ("settle_s = 28.0", &["frf.settle_s", ">= 0"]),
+    ] {
+        let broken = text.replace(
+            bad,
+            match bad {
+                "f_max = 3.0" => "f_max = 1.0",
+                "amplitude = 0.01" => "amplitude = 0.0",
+                _ => "settle_s = -1.0",
+            },
+        );
+        std::fs::write(&study, broken).unwrap();
+        let out = dir.join("bad");
+        let (code, err) = vamp(&[
+            "frf",
+            study.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(code, 2, "{err}");
+        for w in words {
+            assert!(err.contains(w), "`{err}` does not mention `{w}`");
+        }
+    }
+}

@@ -3,6 +3,7 @@
 
 pub mod compare;
 pub mod files;
+pub mod frf;
 pub mod front;
 pub mod map;
 pub mod optimise;
@@ -88,6 +89,24 @@ pub enum Command {
         /// A best.json of `vamp optimise`: the other variables at its design.
         #[arg(long)]
         at: Option<PathBuf>,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Continue from the journal in --out.
+        #[arg(long)]
+        resume: bool,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// The frequency response of a design: the steady amplitude under a
+    /// harmonic force over a band, simulated from rest, beside the linear one.
+    Frf {
+        /// The study file, e.g. studies/frf-inertia-free-resistor.toml.
+        study: PathBuf,
+        /// Output folder for frf.csv, frf.json, the figure and README.md.
+        #[arg(long)]
+        out: PathBuf,
         /// Worker threads (default: all cores).
         #[arg(long)]
         threads: Option<usize>,
@@ -234,6 +253,7 @@ impl Command {
             Command::Simulate { out, .. }
             | Command::Optimise { out, .. }
             | Command::Map { out, .. }
+            | Command::Frf { out, .. }
             | Command::Thresholds { out, .. }
             | Command::Calibrate { out, .. }
             | Command::Compare { out, .. }
@@ -333,6 +353,13 @@ pub fn run(cli: Cli) -> Result<()> {
                 quiet,
             },
         ),
+        Command::Frf {
+            study,
+            out,
+            threads,
+            resume,
+            quiet,
+        } => frf::frf(&study, &out, threads, resume, quiet),
         Command::Map {
             study,
             x,

@@ -9,6 +9,7 @@ pub mod baselines;
 pub mod calibrate;
 pub mod compare;
 pub mod evaluate;
+pub mod frf;
 pub mod journal;
 pub mod map;
 pub mod mixed;
