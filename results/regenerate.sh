@@ -23,6 +23,7 @@ declare -A cmd=(
   [gear-vs-dyad-unrated]="optimise studies/gear-vs-dyad-unrated.toml --quiet"
   [front-gear-vs-dyad]="optimise studies/front-gear-vs-dyad.toml --quiet"
   [geometries]="compare studies/geometries.toml --quiet"
+  [circuits]="compare studies/circuits.toml --quiet"
   [frf-inertia-free-resistor]="frf studies/frf-inertia-free-resistor.toml --quiet"
   [frf-inertia-free-control]="frf studies/frf-inertia-free-control.toml --quiet"
   [sensitivity-inertial]="sensitivity studies/sensitivity-inertial.toml --quiet"
@@ -32,7 +33,7 @@ declare -A cmd=(
 order=(paper optimise-inertial optimise-inertial-unrated optimise-inertia-free
   optimise-inertia-free-unrated optimise-controller front-inertial front-inertia-free
   map-inertial-control map-inertial-resistor gear-vs-dyad gear-vs-dyad-unrated
-  front-gear-vs-dyad geometries frf-inertia-free-resistor frf-inertia-free-control sensitivity-inertial paper-thresholds paper-calibration)
+  front-gear-vs-dyad geometries circuits frf-inertia-free-resistor frf-inertia-free-control sensitivity-inertial paper-thresholds paper-calibration)
 if [ $# -gt 0 ]; then order=("$@"); fi
 for f in "${order[@]}"; do
   [ -n "${cmd[$f]:-}" ] || { echo "unknown results folder: $f" >&2; exit 2; }
