@@ -55,6 +55,8 @@ const FOLDERS: &[(&str, &[&str])] = &[
 /// JSON fields that may differ between two runs of the same code.
 const VOLATILE: &[&str] = &[
     "date",
+    // journal keys hash the physics fingerprint: they change with the code by design
+    "key",
     "wall_time_s",
     "search_wall_time_s",
     "simulated_wall_time_s",
