@@ -114,6 +114,20 @@ impl Dyad {
         (dx * dx + dy * dy).sqrt()
     }
 
+    /// d mu / dt at reach `reach` of the end point at height `w` moving at
+    /// `w_dot`, with arm 2 of length `l2` changing at `l2_dot`, m/s.
+    #[inline]
+    pub fn margin_rate(&self, reach: f64, w: f64, w_dot: f64, l2: f64, l2_dot: f64) -> f64 {
+        let reach_rate = (w - self.pivot[1]) * w_dot / reach;
+        let outer = self.l1 + l2 - reach;
+        let inner = reach - (self.l1 - l2).abs();
+        if outer <= inner {
+            l2_dot - reach_rate
+        } else {
+            reach_rate - (self.l1 - l2).signum() * -l2_dot
+        }
+    }
+
     /// Reach margin `mu = min(l1 + l2 - r, r - |l1 - l2|)`, m.
     pub fn margin(&self, reach: f64, l2: f64) -> f64 {
         (self.l1 + l2 - reach).min(reach - (self.l1 - l2).abs())

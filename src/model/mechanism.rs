@@ -191,14 +191,7 @@ impl Transmission {
                 let p = [x_a, w];
                 let reach = dyad.reach(p);
                 let margin = dyad.margin(reach, arm.l2);
-                let reach_rate = (w - dyad.pivot[1]) * w_dot / reach;
-                let outer = dyad.l1 + arm.l2 - reach;
-                let inner = reach - (dyad.l1 - arm.l2).abs();
-                let margin_rate = if outer <= inner {
-                    arm.l2_dot - reach_rate
-                } else {
-                    reach_rate - (dyad.l1 - arm.l2).signum() * -arm.l2_dot
-                };
+                let margin_rate = dyad.margin_rate(reach, w, w_dot, arm.l2, arm.l2_dot);
                 let (phi1, phi1_dot) = match dyad.pose(p, arm.l2) {
                     Ok(pose) => {
                         let rates = dyad.rates(&pose, w_dot, arm.l2_dot, arm.l2_ddot);

@@ -145,14 +145,7 @@ pub fn dyad_look(d: &Dyad, x_a: f64, w: f64, w_dot: f64, arm: &ArmState) -> Look
     let dv = [x_a - d.pivot[0], w - d.pivot[1]];
     let reach = (dv[0] * dv[0] + dv[1] * dv[1]).sqrt();
     let margin = d.margin(reach, arm.l2);
-    let reach_rate = (w - d.pivot[1]) * w_dot / reach;
-    let outer = d.l1 + arm.l2 - reach;
-    let inner = reach - (d.l1 - arm.l2).abs();
-    let margin_rate = if outer <= inner {
-        arm.l2_dot - reach_rate
-    } else {
-        reach_rate - (d.l1 - arm.l2).signum() * -arm.l2_dot
-    };
+    let margin_rate = d.margin_rate(reach, w, w_dot, arm.l2, arm.l2_dot);
     let (l1, l2) = (d.l1, arm.l2);
     let cos_a = (l1 * l1 + reach * reach - l2 * l2) / (2.0 * l1 * reach);
     let (phi1, phi1_dot) = if cos_a.abs() < 1.0 {
