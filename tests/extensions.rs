@@ -4,6 +4,8 @@
 //! a small force, a joint locked by friction, and the gear against the
 //! inertia-free dyad it replaces.
 
+mod common;
+
 use nalgebra::{Complex, DMatrix, DVector};
 use vamp::cases::case;
 use vamp::sim::integrator::StiffSystem;
@@ -547,21 +549,13 @@ fn rating_scores_follow_their_definitions_on_the_output_grid() {
 
 #[test]
 fn vamp_frf_follows_the_linear_response_resumes_and_names_bad_keys() {
-    let dir = std::env::temp_dir().join(format!("vamp-frf-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::tmp("frf");
     let study = dir.join("frf.toml");
     let text = "[study]\nname = \"frf\"\n[base]\ncase = \"inertial-resistor\"\n[frf]\nf_min = 1.2\nf_max = 3.0\npoints = 5\namplitude = 0.01\nsettle_s = 28.0\nwindow_s = 2.0\n";
     std::fs::write(&study, text).unwrap();
     let vamp = |args: &[&str]| {
-        let o = std::process::Command::new(env!("CARGO_BIN_EXE_vamp"))
-            .args(args)
-            .output()
-            .unwrap();
-        (
-            o.status.code().unwrap_or(-1),
-            String::from_utf8_lossy(&o.stderr).into_owned(),
-        )
+        let (code, _, err) = common::vamp(args);
+        (code, err)
     };
     let (a, b) = (dir.join("a"), dir.join("b"));
     for (out, threads, resume) in [(&a, "1", false), (&b, "2", false), (&a, "2", true)] {
