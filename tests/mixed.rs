@@ -200,6 +200,25 @@ fn hypervolume_of_known_sets() {
     assert!((two - (0.25 + 0.5 - 0.125)).abs() < 1e-15, "{two}");
 }
 
+/// Run `vamp COMMAND...` into `out` with `threads` threads (and `--resume`),
+/// quietly; it must succeed. Returns what it printed.
+fn run_into(command: &[&str], out: &Path, threads: &str, resume: bool) -> String {
+    let mut args = command.to_vec();
+    args.extend([
+        "--out",
+        out.to_str().unwrap(),
+        "--threads",
+        threads,
+        "--quiet",
+    ]);
+    if resume {
+        args.push("--resume");
+    }
+    let (code, o, e) = vamp(&args);
+    assert_eq!(code, 0, "{o}\n{e}");
+    o
+}
+
 fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
     let p = dir.join(name);
     std::fs::write(&p, text).unwrap();
@@ -266,21 +285,7 @@ fn a_mixed_study_round_trips_through_journal_and_best_toml_and_is_deterministic(
     let dir = tmp("mixed");
     let study = write(&dir, "mixed.toml", MIXED);
     let run = |out: &Path, threads: &str, resume: bool| {
-        let mut args = vec![
-            "optimise",
-            study.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--threads",
-            threads,
-            "--quiet",
-        ];
-        if resume {
-            args.push("--resume");
-        }
-        let (code, out, err) = vamp(&args);
-        assert_eq!(code, 0, "{out}\n{err}");
-        out
+        run_into(&["optimise", study.to_str().unwrap()], out, threads, resume)
     };
     let one = dir.join("one");
     let two = dir.join("two");
@@ -480,20 +485,7 @@ population = 8
 "#,
     );
     let run = |out: &Path, threads: &str, resume: bool| {
-        let mut args = vec![
-            "optimise",
-            study.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--threads",
-            threads,
-            "--quiet",
-        ];
-        if resume {
-            args.push("--resume");
-        }
-        let (code, o, e) = vamp(&args);
-        assert_eq!(code, 0, "{o}\n{e}");
+        run_into(&["optimise", study.to_str().unwrap()], out, threads, resume);
     };
     let (a, b) = (dir.join("a"), dir.join("b"));
     run(&a, "1", false);
@@ -563,7 +555,7 @@ max = 0.25
 "#,
     );
     let run = |out: &Path, threads: &str, resume: bool| {
-        let mut args = vec![
+        let map = [
             "map",
             study.to_str().unwrap(),
             "--x",
@@ -572,17 +564,8 @@ max = 0.25
             "mechanism.l2",
             "--points",
             "4",
-            "--out",
-            out.to_str().unwrap(),
-            "--threads",
-            threads,
-            "--quiet",
         ];
-        if resume {
-            args.push("--resume");
-        }
-        let (code, o, e) = vamp(&args);
-        assert_eq!(code, 0, "{o}\n{e}");
+        run_into(&map, out, threads, resume);
     };
     let (a, b) = (dir.join("a"), dir.join("b"));
     run(&a, "1", false);
