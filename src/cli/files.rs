@@ -29,8 +29,14 @@ pub struct OutLock {
 impl OutLock {
     /// Create `dir` if needed and lock it, or refuse with the holder's pid.
     pub fn acquire(dir: &Path) -> Result<OutLock> {
+        OutLock::acquire_named(dir, LOCK_FILE)
+    }
+
+    /// As [`OutLock::acquire`], with the lock file `name` in `dir` (a shard
+    /// of a study locks only its own part of the folder).
+    pub fn acquire_named(dir: &Path, name: &str) -> Result<OutLock> {
         std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-        let path = dir.join(LOCK_FILE);
+        let path = dir.join(name);
         let mut file = OpenOptions::new()
             .read(true)
             .write(true)

@@ -2,11 +2,12 @@
 //! under a harmonic force over a band, beside the linear response.
 
 use super::files::{csv_writer, finish_csv, write_atomic, write_json};
-use super::optimise::{open_journal, pool, progress};
+use super::optimise::{pool, progress};
 use crate::report::optimise::num;
 use crate::report::plot::{colours, write_figure, Figure, Line, Panel, Stroke};
 use crate::study::evaluate::{Evaluator, Record};
 use crate::study::frf::{self, FrfStudy};
+use crate::study::journal::ShardBy;
 use anyhow::{Context, Result};
 use serde_json::json;
 use std::fmt::Write;
@@ -33,7 +34,7 @@ pub fn frf(
         .base_model(dir)
         .with_context(|| format!("in study file {}", study.display()))?;
     let freqs = fs.frequencies();
-    let journal = open_journal(out, resume)?;
+    let journal = super::cluster::open_sharded(out, resume, ShardBy::Key)?;
     let pool = pool(threads)?;
     let start = Instant::now();
     let pb = progress(freqs.len(), quiet);
@@ -42,6 +43,9 @@ pub fn frf(
     });
     let points = pool.install(|| frf::run(&ev, &freqs));
     pb.finish_and_clear();
+    if super::cluster::evaluated(&journal, out)? {
+        return Ok(());
+    }
     let wall = start.elapsed().as_secs_f64();
     let score = |p: &frf::FrfPoint, s: &str| p.evaluation.scores.get(s).copied().flatten();
     let mut w = csv_writer(out.join("frf.csv"))?;

@@ -2,10 +2,11 @@
 //! simulation and from the linear modal analysis, with heat maps.
 
 use super::files::{csv_writer, finish_csv, write_atomic, write_json};
-use super::optimise::{open_journal, pool, progress};
+use super::optimise::{pool, progress};
 use crate::report::heatmap::{write_heatmaps, Grid, HeatMap};
 use crate::report::optimise::num;
 use crate::study::evaluate::{Evaluator, Record};
+use crate::study::journal::ShardBy;
 use crate::study::map::{axis_variable, modal_map, simulate_map, Axis};
 use crate::study::spec::{Sense, SCORES};
 use anyhow::{bail, Result};
@@ -64,7 +65,7 @@ pub fn map(study: &Path, out: &Path, args: &MapArgs) -> Result<()> {
     }
     let n = args.points;
     let m = 4 * n - 3;
-    let journal = open_journal(out, args.resume)?;
+    let journal = super::cluster::open_sharded(out, args.resume, ShardBy::Key)?;
     let pool = pool(args.threads)?;
     let start = Instant::now();
     let pb = progress(n * n, args.quiet);
@@ -74,6 +75,9 @@ pub fn map(study: &Path, out: &Path, args: &MapArgs) -> Result<()> {
     });
     let sim = pool.install(|| simulate_map(&ev, ix, iy, n, &[]));
     pb.finish_and_clear();
+    if super::cluster::evaluated(&journal, out)? {
+        return Ok(());
+    }
     let sim_wall = start.elapsed().as_secs_f64();
     let mpb = progress(0, args.quiet);
     mpb.set_message("modal map");

@@ -1,6 +1,7 @@
 //! The command line: argument parsing and the edge where models are read
 //! from files and results written to disk.
 
+pub mod cluster;
 pub mod compare;
 pub mod files;
 pub mod frf;
@@ -24,6 +25,10 @@ use std::path::{Path, PathBuf};
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
+    /// Run only shard K of N of a sampled study (sensitivity oat/morris/sobol,
+    /// map, frf, optimise with nelder_mead), into DIR/shards; then `vamp merge DIR`.
+    #[arg(long, global = true, value_name = "K/N")]
+    pub shard: Option<String>,
 }
 
 #[derive(Debug, Subcommand)]
@@ -202,6 +207,49 @@ pub enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Merge the shards of a study run with --shard K/N in DIR: check that
+    /// every evaluation is there exactly once, then write the study's reports.
+    Merge {
+        /// The --out folder of the shards.
+        dir: PathBuf,
+        /// Worker threads for the follow-up work (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Write a Slurm job array that runs a sampled study as N shards, and a
+    /// merge job after it (afterok); with --submit, submit both.
+    Slurm {
+        /// The study file, e.g. studies/sensitivity-inertial.toml.
+        study: PathBuf,
+        /// Output folder, on a file system every node sees.
+        #[arg(long)]
+        out: PathBuf,
+        /// Array tasks, one shard each.
+        #[arg(long)]
+        tasks: usize,
+        /// The study command: sensitivity, map, frf or optimise (sensitivity
+        /// and frf are read off the study file).
+        #[arg(long)]
+        kind: Option<String>,
+        /// Slurm partition.
+        #[arg(long)]
+        partition: Option<String>,
+        /// Time limit per task, as Slurm writes it (e.g. 01:00:00).
+        #[arg(long)]
+        time: Option<String>,
+        /// Cores per task (vamp sizes its threads from SLURM_CPUS_PER_TASK).
+        #[arg(long)]
+        cpus_per_task: Option<usize>,
+        /// Submit with sbatch and print the job ids.
+        #[arg(long)]
+        submit: bool,
+        /// Further options of the study command, e.g. -- --x generator.resistance --y dyad.l2_initial.
+        #[arg(last = true)]
+        args: Vec<String>,
+    },
 }
 
 /// Where a model comes from: a built-in case, a model file, overrides.
@@ -259,7 +307,10 @@ impl Command {
             | Command::Compare { out, .. }
             | Command::Sensitivity { out, .. }
             | Command::Paper { out } => Some(out),
-            Command::Modes { .. } | Command::Cases => None,
+            Command::Modes { .. }
+            | Command::Cases
+            | Command::Merge { .. }
+            | Command::Slurm { .. } => None,
         }
     }
 }
@@ -268,11 +319,65 @@ impl Command {
 /// folder's lock ([`files::OutLock`]) until it returns, so two vamps never
 /// write into one folder at once.
 pub fn run(cli: Cli) -> Result<()> {
-    let _lock = match cli.command.out() {
-        Some(out) => Some(files::OutLock::acquire(out)?),
-        None => None,
+    if let Some(s) = &cli.shard {
+        if !matches!(
+            cli.command,
+            Command::Sensitivity { .. }
+                | Command::Map { .. }
+                | Command::Frf { .. }
+                | Command::Optimise { .. }
+                | Command::Thresholds { .. }
+                | Command::Calibrate { .. }
+                | Command::Compare { .. }
+        ) {
+            anyhow::bail!("--shard applies to the study commands only, not to this one");
+        }
+        cluster::set_shard(s)?;
+    }
+    let _lock = match (cli.command.out(), cluster::is_shard()) {
+        (Some(out), false) => Some(files::OutLock::acquire(out)?),
+        (Some(out), true) => {
+            let s = crate::study::journal::Shard::parse(
+                cli.shard.as_deref().unwrap_or_default(),
+                crate::study::journal::ShardBy::Key,
+            )
+            .map_err(anyhow::Error::msg)?;
+            Some(cluster::shard_lock(out, s.index, s.count)?)
+        }
+        (None, _) => None,
     };
     match cli.command {
+        Command::Merge {
+            dir,
+            threads,
+            quiet,
+        } => {
+            let argv = cluster::merge(&dir, threads, quiet)?;
+            let cli = Cli::try_parse_from(&argv)
+                .with_context(|| format!("the shards' command `{}`", argv.join(" ")))?;
+            run(cli)
+        }
+        Command::Slurm {
+            study,
+            out,
+            tasks,
+            kind,
+            partition,
+            time,
+            cpus_per_task,
+            submit,
+            args,
+        } => cluster::slurm(&cluster::SlurmArgs {
+            study,
+            out,
+            kind,
+            tasks,
+            partition,
+            time,
+            cpus_per_task,
+            submit,
+            args,
+        }),
         Command::Simulate { model, out } => {
             let m = model.load()?;
             let run = crate::sim::simulate(&m)?;

@@ -4,6 +4,7 @@
 use crate::report::plot::{write_figure, Figure, Line, Panel};
 use crate::sim::simulate;
 use crate::study::evaluate::{Evaluator, Record};
+use crate::study::journal::ShardBy;
 use crate::study::spec::{Sense, SCORES};
 use crate::study::{optimise, Journal, StudySpec};
 use anyhow::{bail, Context, Result};
@@ -38,8 +39,16 @@ pub fn progress(n: usize, quiet: bool) -> ProgressBar {
     pb
 }
 
-/// Open a study's journal in `out`, refusing to overwrite one without `--resume`.
+/// Open a study's journal in `out`, refusing to overwrite one without
+/// `--resume`, and refusing `--shard` (see [`super::cluster::open_sharded`]
+/// for the studies that can be split).
 pub fn open_journal(out: &Path, resume: bool) -> Result<Journal> {
+    super::cluster::refuse_shard()?;
+    open_journal_whole(out, resume)
+}
+
+/// Open a study's journal in `out`, refusing to overwrite one without `--resume`.
+pub fn open_journal_whole(out: &Path, resume: bool) -> Result<Journal> {
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     let path = out.join("journal.jsonl");
     if path.exists() && !resume {
@@ -54,7 +63,7 @@ pub fn open_journal(out: &Path, resume: bool) -> Result<Journal> {
 /// A rayon pool with the requested number of threads.
 pub fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
     let mut b = rayon::ThreadPoolBuilder::new();
-    if let Some(t) = threads {
+    if let Some(t) = threads.map_or_else(super::cluster::default_threads, |t| Ok(Some(t)))? {
         if t == 0 {
             bail!("--threads = 0: give at least 1");
         }
@@ -79,7 +88,12 @@ pub fn optimise(study: &Path, out: &Path, args: &OptimiseArgs) -> Result<()> {
     if spec.objective.scores.is_some() {
         return super::front::front(&spec, &base, out, args);
     }
-    let journal = open_journal(out, args.resume)?;
+    // Nelder-Mead's starts are independent: a shard runs a share of them
+    let journal = if spec.optimiser.method == crate::study::spec::Method::NelderMead {
+        super::cluster::open_sharded(out, args.resume, ShardBy::Stream)?
+    } else {
+        open_journal(out, args.resume)?
+    };
     let pool = pool(args.threads)?;
     let start = Instant::now();
     let pb = progress(spec.study.budget, args.quiet);
@@ -102,6 +116,9 @@ pub fn optimise(study: &Path, out: &Path, args: &OptimiseArgs) -> Result<()> {
     });
     let search = pool.install(|| optimise::run_search(&ev));
     pb.finish_and_clear();
+    if super::cluster::evaluated(&journal, out)? {
+        return Ok(());
+    }
     let records = ev.records();
     let search_wall = start.elapsed().as_secs_f64();
     // the simple alternatives, on their own evaluator (not in the budget)

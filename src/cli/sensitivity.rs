@@ -13,6 +13,7 @@ use crate::config::Model;
 use crate::report::plot::write_figure;
 use crate::report::sensitivity::{self as figs, PointStatus};
 use crate::study::evaluate::{Evaluation, Evaluator, Record};
+use crate::study::journal::ShardBy;
 use crate::study::sensitivity::local::{LocalResult, Outcome};
 use crate::study::sensitivity::morris::MorrisResult;
 use crate::study::sensitivity::oat::OatResult;
@@ -233,7 +234,12 @@ pub fn sensitivity(study: &Path, out: &Path, args: &SensitivityArgs) -> Result<(
     // the nominal run of every design, journaled
     let mut nominal = spec.clone();
     nominal.objective.robust = Some(Robust::None);
-    let journal = open_journal(out, args.resume)?;
+    // every method but local's bisections is a fixed sample
+    let journal = if method == Method::Local {
+        open_journal(out, args.resume)?
+    } else {
+        super::cluster::open_sharded(out, args.resume, ShardBy::Key)?
+    };
     let pool = pool(args.threads)?;
     let pb = progress(0, args.quiet);
     pb.set_message(method.name());
@@ -255,6 +261,9 @@ pub fn sensitivity(study: &Path, out: &Path, args: &SensitivityArgs) -> Result<(
         Method::Sobol => MethodResult::Sobol(sobol::run(&resp, vars.len(), &settings.sobol, seed)),
     });
     pb.finish_and_clear();
+    if super::cluster::evaluated(&journal, out)? {
+        return Ok(());
+    }
     let wall = start.elapsed().as_secs_f64();
     let records = ev.records();
     let name = method.name();

@@ -20,7 +20,7 @@
 //! The record keeps the status and the reason; the cost is only what the
 //! optimiser is told.
 
-use super::journal::{hash, Journal};
+use super::journal::{hash, Journal, Missing, Mode};
 use super::space::{Level, Point, Space};
 use super::spec::{Robust, Sense, StudySpec};
 use crate::config::Model;
@@ -264,7 +264,7 @@ impl<'a> Evaluator<'a> {
         p: &Point,
         extra: &[String],
     ) -> Evaluation {
-        let (eval, reused) = self.evaluate_values(p, extra);
+        let (eval, reused) = self.evaluate_values(stream, seq, p, extra);
         let rec = Record {
             stream,
             seq,
@@ -278,7 +278,13 @@ impl<'a> Evaluator<'a> {
         eval
     }
 
-    fn evaluate_values(&self, p: &Point, extra: &[String]) -> (Evaluation, bool) {
+    fn evaluate_values(
+        &self,
+        stream: usize,
+        seq: usize,
+        p: &Point,
+        extra: &[String],
+    ) -> (Evaluation, bool) {
         let spec = self.spec;
         let model = match self.model_with(p, extra) {
             Ok(m) => m,
@@ -305,8 +311,17 @@ impl<'a> Evaluator<'a> {
             }
         };
         let key = hash(&format!("{}{}", self.prefix, model.to_toml_string()));
-        if let Some(e) = self.journal.and_then(|j| j.get(&key)) {
-            return (self.as_requested(e, p), true);
+        let mode = self.journal.map_or(Mode::Whole, Journal::mode);
+        if mode != Mode::Merge {
+            if let Some(e) = self.journal.and_then(|j| j.get(&key)) {
+                return (self.as_requested(e, p), true);
+            }
+        }
+        if let Mode::Shard(shard) = mode {
+            if !shard.owns(stream, &key) {
+                let why = format!("left to another shard than {shard}");
+                return (self.unanswered(key, p, "skipped", why), false);
+            }
         }
         let cell = self
             .done
@@ -318,9 +333,49 @@ impl<'a> Evaluator<'a> {
         let mut computed = false;
         let e = cell.get_or_init(|| {
             computed = true;
-            self.compute(key, p, extra, model)
+            match (mode, self.journal) {
+                // a merge answers from the shards' journals as a single
+                // process would have from its simulations: once per design
+                (Mode::Merge, Some(j)) => match j.get(&key) {
+                    Some(e) => e.clone(),
+                    None => {
+                        j.note_missing(Missing {
+                            stream,
+                            seq,
+                            key: key.clone(),
+                            design: self.space.sets(p),
+                        });
+                        let why = "in no shard's journal".to_string();
+                        self.unanswered(key, p, "missing", why)
+                    }
+                },
+                _ => self.compute(key, p, extra, model),
+            }
         });
         (self.as_requested(e, p), !computed)
+    }
+
+    /// A request this process does not simulate: left to another shard
+    /// (`skipped`) or absent from every shard journal of a merge (`missing`).
+    /// Neither is a result: it is never journaled and ranks as a failure.
+    fn unanswered(&self, key: String, p: &Point, status: &str, reason: String) -> Evaluation {
+        Evaluation {
+            key,
+            values: p.values.clone(),
+            levels: p.levels_for_record(),
+            status: status.into(),
+            reason: Some(reason),
+            feasible: false,
+            objective: None,
+            nominal: None,
+            robust: None,
+            objectives: Vec::new(),
+            scores: BTreeMap::new(),
+            limit_time: None,
+            cost: self.spec.evaluation.penalty + 2.0,
+            simulations: 0,
+            wall_time_s: 0.0,
+        }
     }
 
     /// A stored evaluation of the same model, carrying this request's

@@ -8,6 +8,16 @@
 //! the seed and answering every evaluation already in the journal from it.
 //! A torn last line (a kill mid-write) is ignored; journals written by
 //! several processes for the same study can be concatenated.
+//!
+//! **Shards.** A study whose evaluations do not depend on each other's
+//! results (a sample, a grid, a band, independent optimiser starts) can be
+//! split into `N` shards ([`Shard`]): each process simulates only the
+//! evaluations its shard owns, into its own journal, and a merge
+//! ([`Mode::Merge`]) answers the whole study from the union of the shard
+//! journals, simulating nothing and listing every evaluation none of them
+//! holds. Ownership depends only on the design's key (or its optimiser
+//! stream), never on timing, so the split is the same on every machine and
+//! the merged study is the single-process study to the last bit.
 
 use super::evaluate::Evaluation;
 use sha2::{Digest, Sha256};
@@ -17,11 +27,95 @@ use std::io::{BufRead, BufReader, Write};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
+/// How evaluations are divided among shards.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ShardBy {
+    /// By the design's key: for a fixed sample, grid or band.
+    Key,
+    /// By optimiser stream: each independent start runs whole in one shard.
+    Stream,
+}
+
+/// Shard `index` of `count` (1-based, as `--shard K/N` writes it).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Shard {
+    pub index: usize,
+    pub count: usize,
+    pub by: ShardBy,
+}
+
+impl Shard {
+    /// Parse `K/N` (1 <= K <= N), dividing by `by`.
+    pub fn parse(text: &str, by: ShardBy) -> Result<Shard, String> {
+        let bad = || {
+            format!("--shard = {text:?}: give K/N with 1 <= K <= N, e.g. --shard 2/8 for the second of eight shards")
+        };
+        let (k, n) = text.split_once('/').ok_or_else(bad)?;
+        let index: usize = k.trim().parse().map_err(|_| bad())?;
+        let count: usize = n.trim().parse().map_err(|_| bad())?;
+        if index == 0 || index > count {
+            return Err(bad());
+        }
+        Ok(Shard { index, count, by })
+    }
+
+    /// The shard (1-based) of `count` that owns an evaluation.
+    pub fn owner(by: ShardBy, count: usize, stream: usize, key: &str) -> usize {
+        let unit = match by {
+            ShardBy::Stream => stream as u64,
+            // the key is a hex SHA-256: its first 16 digits are uniform
+            ShardBy::Key => u64::from_str_radix(key.get(..16).unwrap_or("0"), 16).unwrap_or(0),
+        };
+        (unit % count as u64) as usize + 1
+    }
+
+    /// Whether this shard simulates the evaluation (`stream`, `key`).
+    pub fn owns(&self, stream: usize, key: &str) -> bool {
+        Shard::owner(self.by, self.count, stream, key) == self.index
+    }
+
+    /// The file name of this shard's journal, e.g. `shard-2-of-8.jsonl`.
+    pub fn file_name(&self) -> String {
+        format!("shard-{}-of-{}.jsonl", self.index, self.count)
+    }
+}
+
+impl std::fmt::Display for Shard {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}/{}", self.index, self.count)
+    }
+}
+
+/// What a study process does with the evaluations it is asked for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Mode {
+    /// Simulate every evaluation the journal does not hold.
+    Whole,
+    /// Simulate only the shard's own; skip the others (never journaled).
+    Shard(Shard),
+    /// Answer everything from the journal; note what it lacks, simulate nothing.
+    Merge,
+}
+
+/// An evaluation a merge asked for and no shard journal held.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Missing {
+    pub stream: usize,
+    pub seq: usize,
+    pub key: String,
+    /// The design, as `KEY=VALUE` settings.
+    pub design: Vec<String>,
+}
+
 /// An open journal and the evaluations it already holds.
 pub struct Journal {
     path: PathBuf,
     file: Mutex<File>,
     known: HashMap<String, Evaluation>,
+    /// Requests answered from `known` (to tell a stale journal from a short one).
+    answered: std::sync::atomic::AtomicUsize,
+    mode: Mutex<Mode>,
+    missing: Mutex<Vec<Missing>>,
 }
 
 impl Journal {
@@ -29,13 +123,8 @@ impl Journal {
     pub fn open(path: &Path, resume: bool) -> anyhow::Result<Journal> {
         let mut known = HashMap::new();
         if resume && path.exists() {
-            let reader = BufReader::new(File::open(path)?);
-            for line in reader.lines() {
-                let Ok(line) = line else { break };
-                // a torn or foreign line is skipped, never fatal
-                if let Ok(e) = serde_json::from_str::<Evaluation>(&line) {
-                    known.insert(e.key.clone(), e);
-                }
+            for e in Journal::read(path)? {
+                known.insert(e.key.clone(), e);
             }
         } else if path.exists() {
             std::fs::remove_file(path)?;
@@ -50,7 +139,47 @@ impl Journal {
             path: path.to_path_buf(),
             file: Mutex::new(file),
             known,
+            answered: std::sync::atomic::AtomicUsize::new(0),
+            mode: Mutex::new(Mode::Whole),
+            missing: Mutex::new(Vec::new()),
         })
+    }
+
+    /// Read every record of a journal file (a torn or foreign line is skipped).
+    pub fn read(path: &Path) -> anyhow::Result<Vec<Evaluation>> {
+        let reader = BufReader::new(File::open(path)?);
+        let mut out = Vec::new();
+        for line in reader.lines() {
+            let Ok(line) = line else { break };
+            // a torn or foreign line is skipped, never fatal
+            if let Ok(e) = serde_json::from_str::<Evaluation>(&line) {
+                out.push(e);
+            }
+        }
+        Ok(out)
+    }
+
+    /// What this process does with a request (see [`Mode`]).
+    pub fn mode(&self) -> Mode {
+        *self.mode.lock().expect("mode lock")
+    }
+
+    /// Change the mode: a merge answers the sharded evaluations from the
+    /// journal, then simulates its own follow-up work as a whole run.
+    pub fn set_mode(&self, mode: Mode) {
+        *self.mode.lock().expect("mode lock") = mode;
+    }
+
+    /// Note an evaluation a merge needed and the journal lacks.
+    pub fn note_missing(&self, m: Missing) {
+        self.missing.lock().expect("missing lock").push(m);
+    }
+
+    /// The evaluations a merge needed and the journal lacked, by (stream, seq).
+    pub fn missing(&self) -> Vec<Missing> {
+        let mut v = self.missing.lock().expect("missing lock").clone();
+        v.sort_by_key(|m| (m.stream, m.seq));
+        v
     }
 
     /// The journal's file.
@@ -70,7 +199,17 @@ impl Journal {
 
     /// A finished evaluation with this key, if the journal has one.
     pub fn get(&self, key: &str) -> Option<&Evaluation> {
-        self.known.get(key)
+        let e = self.known.get(key);
+        if e.is_some() {
+            self.answered
+                .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        }
+        e
+    }
+
+    /// How many requests the journal answered so far.
+    pub fn answered(&self) -> usize {
+        self.answered.load(std::sync::atomic::Ordering::Relaxed)
     }
 
     /// Append one finished evaluation durably.

@@ -1,0 +1,601 @@
+//! Studies split across processes and machines: `--shard K/N` runs, the
+//! plan their folder records, `vamp merge` and `vamp slurm`.
+//!
+//! A shard run is the study's own command with `--shard K/N`: it replays the
+//! study, simulates only the evaluations its shard owns (by design key, or by
+//! optimiser start) into `DIR/shards/shard-K-of-N.jsonl`, and writes no
+//! report. `vamp merge DIR` checks that every evaluation is in exactly one
+//! shard journal, writes their union to `DIR/journal.jsonl`, and runs the
+//! same command once more over it: the sharded evaluations are answered from
+//! the journal (nothing is simulated; what is missing is listed), the
+//! follow-up work (baselines, figures) runs as in a single process, and the
+//! reports are those of a single-process run, to the last bit.
+
+use super::files::{write_atomic, OutLock};
+use crate::study::evaluate::Evaluation;
+use crate::study::journal::{hash, Journal, Mode, Shard, ShardBy};
+use anyhow::{bail, Context, Result};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+/// The folder of a study's shard journals, its plan and Slurm logs.
+pub const SHARDS: &str = "shards";
+/// The plan of a sharded study: what every shard runs.
+pub const PLAN: &str = "plan.json";
+
+/// What this process does with its study's evaluations.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Role {
+    /// One process, the whole study.
+    Whole,
+    /// Shard `K/N` (as `--shard` gave it; how it divides is the command's).
+    Shard { index: usize, count: usize },
+    /// A merge over the union of the shard journals.
+    Merge(Vec<Evaluation>),
+}
+
+static ROLE: Mutex<Role> = Mutex::new(Role::Whole);
+
+fn role() -> Role {
+    ROLE.lock().expect("role lock").clone()
+}
+
+fn set_role(r: Role) {
+    *ROLE.lock().expect("role lock") = r;
+}
+
+/// Commands whose evaluations can be split into shards, for messages.
+const SHARDABLE: &str = "`vamp sensitivity` (oat, morris, sobol), `vamp map`, `vamp frf` and `vamp optimise` with method nelder_mead (one shard per group of starts)";
+
+/// Parse `--shard K/N` and make this process that shard.
+pub fn set_shard(text: &str) -> Result<()> {
+    let s = Shard::parse(text, ShardBy::Key).map_err(anyhow::Error::msg)?;
+    set_role(Role::Shard {
+        index: s.index,
+        count: s.count,
+    });
+    Ok(())
+}
+
+/// Whether this process is a shard run.
+pub fn is_shard() -> bool {
+    matches!(role(), Role::Shard { .. })
+}
+
+/// The lock a shard run holds: its own, so that the shards of one study run
+/// side by side in one folder.
+pub fn shard_lock(out: &Path, index: usize, count: usize) -> Result<OutLock> {
+    OutLock::acquire_named(
+        &out.join(SHARDS),
+        &format!(".shard-{index}-of-{count}.lock"),
+    )
+}
+
+/// Refuse `--shard` for a study whose evaluations depend on each other's
+/// results (an optimiser's generations, a bracketing search, a calibration).
+pub fn refuse_shard() -> Result<()> {
+    if let Role::Shard { .. } = role() {
+        bail!(
+            "--shard: this study's evaluations depend on each other's results, so it cannot be split into shards; run it as one job (it uses every core of its machine). Shards exist for {SHARDABLE}"
+        );
+    }
+    Ok(())
+}
+
+/// Open the journal of a study whose evaluations can be divided `by`: a
+/// shard's own journal, the union of a merge, or the study's journal.
+pub fn open_sharded(out: &Path, resume: bool, by: ShardBy) -> Result<Journal> {
+    match role() {
+        Role::Whole => super::optimise::open_journal_whole(out, resume),
+        Role::Shard { index, count } => {
+            let dir = out.join(SHARDS);
+            std::fs::create_dir_all(&dir)
+                .with_context(|| format!("cannot create {}", dir.display()))?;
+            write_plan(out, count, by)?;
+            let shard = Shard { index, count, by };
+            let path = dir.join(shard.file_name());
+            if path.exists() && !resume {
+                bail!(
+                    "{} already holds this shard's journal: pass --resume to continue it",
+                    path.display()
+                );
+            }
+            let j = Journal::open(&path, resume)?;
+            j.set_mode(Mode::Shard(shard));
+            Ok(j)
+        }
+        Role::Merge(records) => {
+            let path = out.join("journal.jsonl");
+            let mut text = String::new();
+            for e in &records {
+                text.push_str(&serde_json::to_string(e)?);
+                text.push('\n');
+            }
+            write_atomic(&path, text)?;
+            let j = Journal::open(&path, true)?;
+            j.set_mode(Mode::Merge);
+            Ok(j)
+        }
+    }
+}
+
+/// After a study's sharded evaluations: `true` when this process is a shard
+/// and is done (no report); for a merge, an error listing what no shard
+/// holds, else the journal goes on as a whole run for the follow-up work.
+pub fn evaluated(journal: &Journal, out: &Path) -> Result<bool> {
+    match journal.mode() {
+        Mode::Whole => Ok(false),
+        Mode::Shard(s) => {
+            let n = Journal::read(journal.path())?.len();
+            eprintln!(
+                "shard {s}: {n} evaluations in {}; when every shard has finished, run `vamp merge {}`",
+                journal.path().display(),
+                out.display()
+            );
+            Ok(true)
+        }
+        Mode::Merge => {
+            let missing = journal.missing();
+            if !missing.is_empty() {
+                let plan = read_plan(out)?;
+                let mut by_shard: BTreeMap<usize, usize> = BTreeMap::new();
+                for m in &missing {
+                    *by_shard
+                        .entry(Shard::owner(plan.by(), plan.count, m.stream, &m.key))
+                        .or_default() += 1;
+                }
+                let owners: Vec<String> = by_shard
+                    .iter()
+                    .map(|(k, n)| format!("{n} of shard {k}/{}", plan.count))
+                    .collect();
+                let first: Vec<String> = missing
+                    .iter()
+                    .take(5)
+                    .map(|m| {
+                        format!(
+                            "stream {} request {}: {}",
+                            m.stream,
+                            m.seq,
+                            m.design.join(" ")
+                        )
+                    })
+                    .collect();
+                // journal keys name the code: shards of another build answer nothing
+                let held = journal.len();
+                let hint = if held > 0 && journal.answered() == 0 {
+                    format!(" None of the {held} evaluations in the shard journals was asked for: they were written by another build of vamp (journal keys name the code's physics fingerprint) or for another study.")
+                } else {
+                    String::new()
+                };
+                bail!(
+                    "{} evaluations are in no shard journal ({}): re-run those shards with --resume, then merge again.{hint} The first: {}",
+                    missing.len(),
+                    owners.join(", "),
+                    first.join("; ")
+                );
+            }
+            journal.set_mode(Mode::Whole);
+            Ok(false)
+        }
+    }
+}
+
+/// What every shard of a study runs, recorded in `DIR/shards/plan.json` by
+/// the first shard and checked by the others and by the merge.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Plan {
+    /// The command line without `--shard`, `--resume`, `--threads`, `--quiet`.
+    pub command: Vec<String>,
+    /// The folder the command was run from (its relative paths start there).
+    pub cwd: PathBuf,
+    /// Number of shards.
+    pub count: usize,
+    /// "key" or "stream": how evaluations are divided.
+    pub divide_by: String,
+    /// SHA-256 of the study file, to refuse a merge after it changed.
+    pub study_sha256: Option<String>,
+}
+
+impl Plan {
+    fn by(&self) -> ShardBy {
+        if self.divide_by == "stream" {
+            ShardBy::Stream
+        } else {
+            ShardBy::Key
+        }
+    }
+}
+
+/// The command line of this process, less the options that do not change
+/// the study's results.
+fn study_command() -> Vec<String> {
+    let mut out = Vec::new();
+    let mut args = std::env::args().skip(1);
+    while let Some(a) = args.next() {
+        match a.as_str() {
+            "--shard" | "--threads" => {
+                args.next();
+            }
+            "--resume" | "--quiet" => {}
+            _ if a.starts_with("--shard=") || a.starts_with("--threads=") => {}
+            _ => out.push(a),
+        }
+    }
+    out
+}
+
+/// The study file named by a command line (its first positional argument).
+fn study_file(command: &[String]) -> Option<&str> {
+    command.get(1).map(String::as_str)
+}
+
+fn sha_of(path: &Path) -> Option<String> {
+    let bytes = std::fs::read(path).ok()?;
+    Some(hash(&String::from_utf8_lossy(&bytes)))
+}
+
+fn write_plan(out: &Path, count: usize, by: ShardBy) -> Result<()> {
+    let command = study_command();
+    let cwd = std::env::current_dir()?;
+    let plan = Plan {
+        study_sha256: study_file(&command).and_then(|s| sha_of(&cwd.join(s))),
+        command,
+        cwd,
+        count,
+        divide_by: match by {
+            ShardBy::Key => "key".into(),
+            ShardBy::Stream => "stream".into(),
+        },
+    };
+    let path = out.join(SHARDS).join(PLAN);
+    if path.exists() {
+        let old = read_plan(out)?;
+        if old != plan {
+            bail!(
+                "{} is the plan of another sharded run ({} shards of `vamp {}`, run from {}); this one is {} shards of `vamp {}`: choose another --out, or remove {} to start over",
+                path.display(),
+                old.count,
+                old.command.join(" "),
+                old.cwd.display(),
+                plan.count,
+                plan.command.join(" "),
+                out.join(SHARDS).display()
+            );
+        }
+        return Ok(());
+    }
+    write_atomic(&path, serde_json::to_string_pretty(&plan)? + "\n")
+}
+
+fn read_plan(out: &Path) -> Result<Plan> {
+    let path = out.join(SHARDS).join(PLAN);
+    let text = std::fs::read_to_string(&path).with_context(|| {
+        format!(
+            "cannot read {}: is {} the --out of a study run with --shard K/N?",
+            path.display(),
+            out.display()
+        )
+    })?;
+    serde_json::from_str(&text).with_context(|| format!("in {}", path.display()))
+}
+
+/// `vamp merge DIR`: check the shard journals, then rerun the study's
+/// command over their union. Returns the command line to run.
+pub fn merge(dir: &Path, threads: Option<usize>, quiet: bool) -> Result<Vec<String>> {
+    let plan = read_plan(dir)?;
+    let dir = std::fs::canonicalize(dir)?;
+    let shards = dir.join(SHARDS);
+    let mut absent = Vec::new();
+    let mut owner: BTreeMap<String, usize> = BTreeMap::new();
+    let mut duplicated: BTreeMap<String, Vec<usize>> = BTreeMap::new();
+    let mut records = Vec::new();
+    for k in 1..=plan.count {
+        let shard = Shard {
+            index: k,
+            count: plan.count,
+            by: plan.by(),
+        };
+        let path = shards.join(shard.file_name());
+        if !path.exists() {
+            absent.push(format!("{k}/{}", plan.count));
+            continue;
+        }
+        let mut seen = std::collections::BTreeSet::new();
+        for e in Journal::read(&path)? {
+            // a resumed shard never writes a key twice; a key in two shards is
+            // a plan that changed under the run
+            if !seen.insert(e.key.clone()) {
+                continue;
+            }
+            match owner.get(&e.key) {
+                Some(first) => duplicated
+                    .entry(e.key.clone())
+                    .or_insert_with(|| vec![*first])
+                    .push(k),
+                None => {
+                    owner.insert(e.key.clone(), k);
+                    records.push(e);
+                }
+            }
+        }
+    }
+    if !absent.is_empty() {
+        bail!(
+            "{}: no journal from shard {} of `vamp {}`: run {} with --shard (and --resume), then merge again",
+            shards.display(),
+            absent.join(", "),
+            plan.command.join(" "),
+            if absent.len() == 1 { "it" } else { "them" }
+        );
+    }
+    if !duplicated.is_empty() {
+        let list: Vec<String> = duplicated
+            .iter()
+            .take(5)
+            .map(|(key, ks)| {
+                let ks: Vec<String> = ks.iter().map(|k| k.to_string()).collect();
+                format!(
+                    "{} in shards {}",
+                    &key[..12.min(key.len())],
+                    ks.join(" and ")
+                )
+            })
+            .collect();
+        bail!(
+            "{} evaluations are in more than one shard journal ({}): the shards did not share one plan; remove {} and run the shards again",
+            duplicated.len(),
+            list.join("; "),
+            shards.display()
+        );
+    }
+    std::env::set_current_dir(&plan.cwd).with_context(|| {
+        format!(
+            "the shards ran from {}, which this machine cannot enter: merge on a machine that sees the same file system",
+            plan.cwd.display()
+        )
+    })?;
+    if let (Some(study), Some(sha)) = (study_file(&plan.command), &plan.study_sha256) {
+        if sha_of(Path::new(study)).as_ref() != Some(sha) {
+            bail!(
+                "{study} changed since the shards ran: run the shards again (or restore the file)"
+            );
+        }
+    }
+    set_role(Role::Merge(records));
+    let mut command = vec!["vamp".to_string()];
+    let mut spelt = None;
+    let mut args = plan.command.iter();
+    while let Some(a) = args.next() {
+        if a == "--out" {
+            spelt = args.next().cloned();
+        } else if let Some(o) = a.strip_prefix("--out=") {
+            spelt = Some(o.to_string());
+        } else {
+            command.push(a.clone());
+        }
+    }
+    // the folder as the shards' command line spelt it, so that the reports
+    // quote the same command as a single-process run's
+    let out = match spelt {
+        Some(o) if std::fs::canonicalize(&o).ok().as_ref() == Some(&dir) => o,
+        _ => dir.display().to_string(),
+    };
+    command.push("--out".into());
+    command.push(out);
+    command.push("--resume".into());
+    if let Some(t) = threads {
+        command.push("--threads".into());
+        command.push(t.to_string());
+    }
+    if quiet {
+        command.push("--quiet".into());
+    }
+    Ok(command)
+}
+
+/// Options of `vamp slurm`.
+#[derive(Debug, Clone)]
+pub struct SlurmArgs {
+    pub study: PathBuf,
+    pub out: PathBuf,
+    pub kind: Option<String>,
+    pub tasks: usize,
+    pub partition: Option<String>,
+    pub time: Option<String>,
+    pub cpus_per_task: Option<usize>,
+    pub submit: bool,
+    pub args: Vec<String>,
+}
+
+/// The study command that runs a study file: from `--kind`, else from its tables.
+fn kind_of(study: &Path, kind: Option<&str>) -> Result<String> {
+    const KINDS: [&str; 4] = ["sensitivity", "map", "frf", "optimise"];
+    if let Some(k) = kind {
+        if !KINDS.contains(&k) {
+            bail!(
+                "--kind = {k:?}: a sharded study is one of {}",
+                KINDS.join(", ")
+            );
+        }
+        return Ok(k.to_string());
+    }
+    let text = std::fs::read_to_string(study)
+        .with_context(|| format!("cannot read study file {}", study.display()))?;
+    let table: toml::Table = text
+        .parse()
+        .with_context(|| format!("in study file {}", study.display()))?;
+    if table.contains_key("sensitivity") {
+        Ok("sensitivity".into())
+    } else if table.contains_key("frf") {
+        Ok("frf".into())
+    } else {
+        bail!(
+            "{}: give --kind map or --kind optimise (the file could be run by either); sharded studies are {SHARDABLE}",
+            study.display()
+        )
+    }
+}
+
+fn shell_quote(s: &str) -> String {
+    if !s.is_empty()
+        && s.chars()
+            .all(|c| c.is_ascii_alphanumeric() || "-_./=:,+@%".contains(c))
+    {
+        s.to_string()
+    } else {
+        format!("'{}'", s.replace('\'', r"'\''"))
+    }
+}
+
+/// The job-array script and the merge job's script of a sharded study.
+pub fn scripts(a: &SlurmArgs, kind: &str, exe: &Path, cwd: &Path, out: &Path) -> (String, String) {
+    let name = a
+        .study
+        .file_stem()
+        .map_or("study".into(), |s| s.to_string_lossy().to_string());
+    let mut head = String::new();
+    let sbatch = |h: &mut String, k: &str, v: &str| {
+        h.push_str(&format!("#SBATCH --{k}={v}\n"));
+    };
+    let mut common = String::new();
+    if let Some(p) = &a.partition {
+        sbatch(&mut common, "partition", p);
+    }
+    if let Some(t) = &a.time {
+        sbatch(&mut common, "time", t);
+    }
+    if let Some(c) = a.cpus_per_task {
+        sbatch(&mut common, "cpus-per-task", &c.to_string());
+    }
+    let logs = out.join(SHARDS);
+    sbatch(&mut head, "job-name", &format!("vamp-{name}"));
+    sbatch(&mut head, "array", &format!("1-{}", a.tasks));
+    sbatch(
+        &mut head,
+        "output",
+        &logs.join("slurm-%A_%a.out").display().to_string(),
+    );
+    // the folder as the user spelt it (the task starts in `cwd`), so that
+    // the reports quote the command a single process would have run
+    let mut cmd = vec![
+        exe.display().to_string(),
+        kind.to_string(),
+        a.study.display().to_string(),
+        "--out".into(),
+        a.out.display().to_string(),
+    ];
+    cmd.extend(a.args.iter().cloned());
+    let cmd: Vec<String> = cmd.iter().map(|s| shell_quote(s)).collect();
+    let job = format!(
+        "#!/bin/bash\n# One shard of `vamp {kind} {}` per array task; vamp merge runs after them.\n{head}{common}set -euo pipefail\ncd {}\nexec {} --shard \"${{SLURM_ARRAY_TASK_ID}}/{}\" --resume --quiet\n",
+        a.study.display(),
+        shell_quote(&cwd.display().to_string()),
+        cmd.join(" "),
+        a.tasks
+    );
+    let mut mhead = String::new();
+    sbatch(&mut mhead, "job-name", &format!("vamp-{name}-merge"));
+    sbatch(
+        &mut mhead,
+        "output",
+        &logs.join("slurm-merge-%j.out").display().to_string(),
+    );
+    let merge = format!(
+        "#!/bin/bash\n# Merge the shards of `vamp {kind} {}` into one study; submitted with --dependency=afterok on the array.\n{mhead}{common}set -euo pipefail\ncd {}\nexec {} merge {} --quiet\n",
+        a.study.display(),
+        shell_quote(&cwd.display().to_string()),
+        shell_quote(&exe.display().to_string()),
+        shell_quote(&a.out.display().to_string()),
+    );
+    (job, merge)
+}
+
+/// `vamp slurm`: write `DIR/job.sbatch` and `DIR/merge.sbatch`, and with
+/// `--submit` submit both, the merge after the array (`afterok`).
+pub fn slurm(a: &SlurmArgs) -> Result<()> {
+    if a.tasks == 0 {
+        bail!("--tasks = 0: give at least 1 array task");
+    }
+    if a.cpus_per_task == Some(0) {
+        bail!("--cpus-per-task = 0: give at least 1");
+    }
+    let kind = kind_of(&a.study, a.kind.as_deref())?;
+    // the command line each task runs must parse
+    let mut probe = vec![
+        "vamp".to_string(),
+        kind.clone(),
+        a.study.display().to_string(),
+        "--out".into(),
+        a.out.display().to_string(),
+    ];
+    probe.extend(a.args.iter().cloned());
+    if let Err(e) = <super::Cli as clap::Parser>::try_parse_from(&probe) {
+        bail!(
+            "the shards' command `{}` does not parse: {e}",
+            probe.join(" ")
+        );
+    }
+    std::fs::create_dir_all(a.out.join(SHARDS))
+        .with_context(|| format!("cannot create {}", a.out.display()))?;
+    let out = std::fs::canonicalize(&a.out)?;
+    let cwd = std::env::current_dir()?;
+    let exe = std::env::current_exe().context("cannot find the vamp executable")?;
+    let (job, merge) = scripts(a, &kind, &exe, &cwd, &out);
+    let job_path = out.join("job.sbatch");
+    let merge_path = out.join("merge.sbatch");
+    write_atomic(&job_path, job)?;
+    write_atomic(&merge_path, merge)?;
+    crate::outln!(
+        "wrote {} ({} array tasks) and {}",
+        job_path.display(),
+        a.tasks,
+        merge_path.display()
+    );
+    if !a.submit {
+        crate::outln!(
+            "submit with: merge_after=$(sbatch --parsable {}) && sbatch --dependency=afterok:$merge_after {}",
+            job_path.display(),
+            merge_path.display()
+        );
+        return Ok(());
+    }
+    let array = sbatch(&[job_path.as_os_str()])?;
+    let dep = format!("--dependency=afterok:{array}");
+    let merge_id = sbatch(&[std::ffi::OsStr::new(&dep), merge_path.as_os_str()])?;
+    crate::outln!("submitted array job {array} ({} tasks)", a.tasks);
+    crate::outln!("submitted merge job {merge_id} (after array job {array} succeeds)");
+    Ok(())
+}
+
+/// Run `sbatch --parsable ARGS` and return the job id.
+fn sbatch(args: &[&std::ffi::OsStr]) -> Result<String> {
+    let out = std::process::Command::new("sbatch")
+        .arg("--parsable")
+        .args(args)
+        .output()
+        .context("cannot run sbatch: is Slurm installed here (sbatch on PATH)?")?;
+    if !out.status.success() {
+        bail!(
+            "sbatch failed ({}): {}",
+            out.status,
+            String::from_utf8_lossy(&out.stderr).trim()
+        );
+    }
+    let text = String::from_utf8_lossy(&out.stdout);
+    // `--parsable` prints "id" or "id;cluster"
+    Ok(text.trim().split(';').next().unwrap_or("").to_string())
+}
+
+/// Threads for a study's pool when `--threads` is not given: Slurm's
+/// `SLURM_CPUS_PER_TASK` inside a job, else every core.
+pub fn default_threads() -> Result<Option<usize>> {
+    match std::env::var("SLURM_CPUS_PER_TASK") {
+        Ok(v) => match v.trim().parse::<usize>() {
+            Ok(n) if n > 0 => Ok(Some(n)),
+            _ => bail!("SLURM_CPUS_PER_TASK = {v:?}: expected a positive whole number"),
+        },
+        Err(_) => Ok(None),
+    }
+}

@@ -1,0 +1,582 @@
+//! A study split into shards (`--shard K/N`, by hand, through the job
+//! scripts of `vamp slurm`, or on a real Slurm cluster) and merged with
+//! `vamp merge` writes the same reports as one process, to the last bit
+//! (wall times aside); a merge that lacks or doubles an evaluation says so.
+
+mod common;
+
+use common::{stable_json, tmp, vamp};
+use std::path::{Path, PathBuf};
+
+const SOBOL: &str = r#"
+[study]
+name = "sobol-shards"
+seed = 5
+
+[base]
+case = "inertial-resistor"
+set = ["simulation.duration=2.0"]
+
+[[variable]]
+key = "generator.resistance"
+min = 1.0
+max = 10.0
+log = true
+
+[[variable]]
+key = "mechanism.l2"
+min = 0.2205
+max = 0.2320
+
+[objective]
+score = "decay_rate_energy"
+
+[sensitivity]
+method = "sobol"
+scores = ["decay_rate_energy", "peak_current_a"]
+
+[sensitivity.sobol]
+samples = 16
+"#;
+
+const MAP: &str = r#"
+[study]
+name = "map-shards"
+budget = 1
+
+[base]
+case = "inertial-resistor"
+set = ["simulation.duration=2.0"]
+
+[[variable]]
+key = "generator.resistance"
+min = 0.1
+max = 100.0
+log = true
+
+[[variable]]
+key = "mechanism.l2"
+min = 0.2205
+max = 0.2320
+
+[objective]
+score = "decay_rate_energy"
+robust = "none"
+
+[[constraint]]
+score = "peak_current_a"
+max = 0.252
+"#;
+
+const NELDER_MEAD: &str = r#"
+[study]
+name = "nm-shards"
+seed = 3
+budget = 24
+
+[base]
+case = "inertial-resistor"
+set = ["simulation.duration=2.0"]
+
+[[variable]]
+key = "generator.resistance"
+min = 1.0
+max = 20.0
+log = true
+
+[[variable]]
+key = "mechanism.l2"
+min = 0.2205
+max = 0.2320
+
+[objective]
+score = "decay_rate_energy"
+robust = "none"
+
+[optimiser]
+method = "nelder-mead"
+starts = 3
+"#;
+
+const MAP_ARGS: [&str; 6] = [
+    "--x",
+    "generator.resistance",
+    "--y",
+    "mechanism.l2",
+    "--points",
+    "5",
+];
+
+/// Write a study file into `dir`.
+fn study(dir: &Path, name: &str, text: &str) -> PathBuf {
+    std::fs::create_dir_all(dir).unwrap();
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+fn ok(args: &[&str]) -> String {
+    let (code, out, err) = vamp(args);
+    assert_eq!(code, 0, "vamp {}: {err}", args.join(" "));
+    out + &err
+}
+
+/// Run `vamp ARGS` in `cwd`; it must succeed. Returns what it printed.
+fn ok_in(cwd: &Path, args: &[&str]) -> String {
+    let (code, out) = run_in(cwd, args);
+    assert_eq!(code, 0, "vamp {}: {out}", args.join(" "));
+    out
+}
+
+/// Two folders holding the same study file, `one/` for the single process
+/// and `sharded/`: run from each, one command line reads the same in both
+/// (the reports quote it), so their reports can be compared whole.
+fn pair(test: &str, name: &str, text: &str) -> (PathBuf, PathBuf) {
+    let d = tmp(test);
+    let (one, sharded) = (d.join("one"), d.join("sharded"));
+    study(&one, name, text);
+    study(&sharded, name, text);
+    (one, sharded)
+}
+
+/// JSON fields that differ between any two runs, besides `common::VOLATILE`;
+/// "command" is also the provenance's: the process's own command line.
+const WALL: &[&str] = &[
+    "command",
+    "search_wall_time_s",
+    "simulated_wall_time_s",
+    "modal_wall_time_s",
+];
+
+/// Seconds of wall time in a README, masked (they differ between any two runs).
+fn mask_wall_times(text: &str) -> String {
+    let mut out = String::new();
+    for line in text.lines() {
+        let words: Vec<&str> = line.split(' ').collect();
+        let mut masked = Vec::with_capacity(words.len());
+        for (i, w) in words.iter().enumerate() {
+            let seconds = words.get(i + 1).is_some_and(|n| n.starts_with('s'));
+            let number = !w.is_empty() && w.parse::<f64>().is_ok();
+            masked.push(if seconds && number { "#" } else { w });
+        }
+        out.push_str(&masked.join(" "));
+        out.push('\n');
+    }
+    out
+}
+
+/// A CSV without its wall-time column.
+fn csv_without_wall(path: &Path) -> Vec<Vec<String>> {
+    let mut r = csv::Reader::from_path(path).unwrap();
+    let head = r.headers().unwrap().clone();
+    let keep: Vec<usize> = (0..head.len())
+        .filter(|&i| !head[i].contains("wall"))
+        .collect();
+    let mut rows = vec![keep.iter().map(|&i| head[i].to_string()).collect()];
+    for rec in r.records() {
+        let rec = rec.unwrap();
+        rows.push(keep.iter().map(|&i| rec[i].to_string()).collect());
+    }
+    rows
+}
+
+/// Every report of `one` (a single-process run) equals the same file of
+/// `merged`, wall times aside.
+fn assert_same_reports(one: &Path, merged: &Path) {
+    let mut compared = 0;
+    for entry in std::fs::read_dir(one).unwrap() {
+        let path = entry.unwrap().path();
+        let name = path.file_name().unwrap().to_string_lossy().to_string();
+        // the journal's order depends on timing; the lock is the writer's pid
+        if path.is_dir() || name == "journal.jsonl" || name.starts_with('.') {
+            continue;
+        }
+        let other = merged.join(&name);
+        assert!(other.exists(), "the merge wrote no {name}");
+        match path.extension().and_then(|e| e.to_str()) {
+            // "command" is also the provenance's: the process's own command line
+            Some("json") => assert_eq!(
+                stable_json(&path, WALL),
+                stable_json(&other, WALL),
+                "{name} differs"
+            ),
+            Some("csv") => assert_eq!(
+                csv_without_wall(&path),
+                csv_without_wall(&other),
+                "{name} differs"
+            ),
+            Some("md") => assert_eq!(
+                mask_wall_times(&std::fs::read_to_string(&path).unwrap()),
+                mask_wall_times(&std::fs::read_to_string(&other).unwrap()),
+                "{name} differs"
+            ),
+            _ => assert!(
+                std::fs::read(&path).unwrap() == std::fs::read(&other).unwrap(),
+                "{name} differs"
+            ),
+        }
+        compared += 1;
+    }
+    assert!(compared >= 4, "only {compared} reports compared");
+}
+
+/// Run `vamp ARGS --out DIR` in `cwd`, one process.
+fn run_in(cwd: &Path, args: &[&str]) -> (i32, String) {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_vamp"))
+        .current_dir(cwd)
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned() + &String::from_utf8_lossy(&out.stderr),
+    )
+}
+
+#[test]
+fn a_sobol_study_in_three_shards_merges_to_the_single_process_study() {
+    let (one, sh) = pair("sobol", "sobol.toml", SOBOL);
+    let args = ["sensitivity", "sobol.toml", "--out", "out", "--quiet"];
+    ok_in(&one, &args);
+    for k in 1..=3 {
+        let shard = format!("{k}/3");
+        let mut a = args.to_vec();
+        a.extend(["--shard", &shard]);
+        let out = ok_in(&sh, &a);
+        assert!(out.contains(&format!("shard {shard}")), "{out}");
+        // a shard writes its journal and no report
+        assert!(!sh.join("out/sobol.json").exists());
+    }
+    // every evaluation in exactly one shard: 16 (d + 2) = 64
+    let mut total = 0;
+    for k in 1..=3 {
+        let path = sh.join(format!("out/shards/shard-{k}-of-3.jsonl"));
+        let n = std::fs::read_to_string(path).unwrap().lines().count();
+        assert!(n > 0, "shard {k} simulated nothing");
+        total += n;
+    }
+    assert_eq!(total, 64);
+    // merged from another folder: the plan knows where the shards ran
+    ok_in(
+        &std::env::temp_dir(),
+        &["merge", sh.join("out").to_str().unwrap(), "--quiet"],
+    );
+    assert_same_reports(&one.join("out"), &sh.join("out"));
+}
+
+#[test]
+fn a_design_map_in_four_shards_merges_to_the_single_process_map() {
+    let (one, sh) = pair("map", "map.toml", MAP);
+    let mut args = vec!["map", "map.toml", "--out", "out", "--quiet"];
+    args.extend(MAP_ARGS);
+    ok_in(&one, &args);
+    for k in 1..=4 {
+        let shard = format!("{k}/4");
+        let mut a = args.clone();
+        a.extend(["--shard", &shard]);
+        ok_in(&sh, &a);
+    }
+    ok_in(&sh, &["merge", "out", "--quiet"]);
+    assert_same_reports(&one.join("out"), &sh.join("out"));
+}
+
+#[test]
+fn nelder_mead_starts_split_into_shards_merge_to_the_single_process_optimum() {
+    let (one, sh) = pair("nm", "nm.toml", NELDER_MEAD);
+    let args = ["optimise", "nm.toml", "--out", "out", "--quiet"];
+    ok_in(&one, &args);
+    for k in 1..=2 {
+        let shard = format!("{k}/2");
+        let mut a = args.to_vec();
+        a.extend(["--shard", &shard]);
+        ok_in(&sh, &a);
+    }
+    ok_in(&sh, &["merge", "out", "--quiet"]);
+    assert_same_reports(&one.join("out"), &sh.join("out"));
+}
+
+#[test]
+fn a_merge_names_the_shard_that_has_not_run_and_the_evaluations_in_two_shards() {
+    let d = tmp("broken");
+    let s = study(&d, "sobol.toml", SOBOL);
+    let s = s.to_str().unwrap();
+    let sh = d.join("sharded");
+    let shd = sh.to_str().unwrap();
+    for k in [1, 2] {
+        let shard = format!("{k}/3");
+        ok(&["sensitivity", s, "--out", shd, "--shard", &shard, "--quiet"]);
+    }
+    let (code, _, err) = vamp(&["merge", shd]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("no journal from shard 3/3"), "{err}");
+    // shard 3 runs, but a record of shard 1 is copied into shard 2's journal
+    ok(&["sensitivity", s, "--out", shd, "--shard", "3/3", "--quiet"]);
+    let one = std::fs::read_to_string(sh.join("shards/shard-1-of-3.jsonl")).unwrap();
+    let first = one.lines().next().unwrap().to_string();
+    let two = sh.join("shards/shard-2-of-3.jsonl");
+    let mut text = std::fs::read_to_string(&two).unwrap();
+    text.push_str(&first);
+    text.push('\n');
+    std::fs::write(&two, &text).unwrap();
+    let (code, _, err) = vamp(&["merge", shd]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("more than one shard journal"), "{err}");
+    assert!(err.contains("in shards 1 and 2"), "{err}");
+    // a shard that lost evaluations: the merge lists them and their shard
+    let kept: Vec<&str> = one.lines().skip(3).collect();
+    std::fs::write(sh.join("shards/shard-1-of-3.jsonl"), kept.join("\n") + "\n").unwrap();
+    std::fs::write(
+        &two,
+        text.lines()
+            .take(text.lines().count() - 1)
+            .collect::<Vec<_>>()
+            .join("\n")
+            + "\n",
+    )
+    .unwrap();
+    let (code, _, err) = vamp(&["merge", shd]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("3 evaluations are in no shard journal (3 of shard 1/3)"),
+        "{err}"
+    );
+    // the re-run shard resumes, and the merge then succeeds
+    ok(&[
+        "sensitivity",
+        s,
+        "--out",
+        shd,
+        "--shard",
+        "1/3",
+        "--resume",
+        "--quiet",
+    ]);
+    ok(&["merge", shd, "--quiet"]);
+    assert!(sh.join("sobol.json").exists());
+}
+
+#[test]
+fn studies_whose_evaluations_depend_on_each_other_refuse_shards() {
+    let d = tmp("refuse");
+    let out = d.join("out");
+    let (code, _, err) = vamp(&[
+        "thresholds",
+        "studies/paper-thresholds.toml",
+        "--out",
+        out.to_str().unwrap(),
+        "--shard",
+        "1/2",
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("cannot be split into shards"), "{err}");
+    for bad in ["0/2", "3/2", "two", "1/0"] {
+        let (code, _, err) = vamp(&[
+            "map",
+            "studies/map-inertial-resistor.toml",
+            "--x",
+            "generator.resistance",
+            "--y",
+            "mechanism.l2",
+            "--out",
+            out.to_str().unwrap(),
+            "--shard",
+            bad,
+        ]);
+        assert_eq!(code, 2, "{bad}: {err}");
+        assert!(err.contains("--shard"), "{err}");
+    }
+    let (code, _, err) = vamp(&["cases", "--shard", "1/2"]);
+    assert_eq!(code, 2, "{err}");
+}
+
+#[test]
+fn the_slurm_job_scripts_run_by_hand_give_the_single_process_map() {
+    let (one, sh) = pair("scripts", "map.toml", MAP);
+    // one thread, as the merge job below gets from SLURM_CPUS_PER_TASK
+    let mut args = vec![
+        "map",
+        "map.toml",
+        "--out",
+        "cluster",
+        "--quiet",
+        "--threads",
+        "1",
+    ];
+    args.extend(MAP_ARGS);
+    ok_in(&one, &args);
+    let mut args = vec![
+        "slurm",
+        "map.toml",
+        "--out",
+        "cluster",
+        "--tasks",
+        "3",
+        "--kind",
+        "map",
+        "--cpus-per-task",
+        "1",
+        "--time",
+        "00:10:00",
+        "--",
+    ];
+    args.extend(MAP_ARGS);
+    ok_in(&sh, &args);
+    let job = std::fs::read_to_string(sh.join("cluster/job.sbatch")).unwrap();
+    assert!(job.contains("#SBATCH --array=1-3"), "{job}");
+    assert!(job.contains("#SBATCH --cpus-per-task=1"), "{job}");
+    assert!(job.contains("#SBATCH --time=00:10:00"), "{job}");
+    assert!(
+        job.contains("--shard \"${SLURM_ARRAY_TASK_ID}/3\""),
+        "{job}"
+    );
+    let merge = std::fs::read_to_string(sh.join("cluster/merge.sbatch")).unwrap();
+    assert!(merge.contains(" merge "), "{merge}");
+    // what Slurm would do: each array task, then the merge, started elsewhere
+    let script = |name: &str, task: Option<usize>| {
+        let mut c = std::process::Command::new("bash");
+        c.arg(sh.join("cluster").join(name))
+            .env("SLURM_CPUS_PER_TASK", "1")
+            .current_dir(std::env::temp_dir());
+        if let Some(k) = task {
+            c.env("SLURM_ARRAY_TASK_ID", k.to_string());
+        }
+        assert!(c.status().unwrap().success(), "{name} {task:?}");
+    };
+    for k in 1..=3 {
+        script("job.sbatch", Some(k));
+    }
+    script("merge.sbatch", None);
+    assert_same_reports(&one.join("cluster"), &sh.join("cluster"));
+    // a bad SLURM_CPUS_PER_TASK is an error that names it
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_vamp"))
+        .current_dir(&one)
+        .args(["map", "map.toml", "--out", "bad"])
+        .args(MAP_ARGS)
+        .env("SLURM_CPUS_PER_TASK", "lots")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("SLURM_CPUS_PER_TASK"), "{err}");
+}
+
+/// Wait until Slurm has no job of ours queued or running.
+fn wait_for_slurm(ids: &[String], limit_s: u64) -> bool {
+    let start = std::time::Instant::now();
+    while start.elapsed().as_secs() < limit_s {
+        let q = std::process::Command::new("squeue")
+            .args(["--noheader", "--jobs", &ids.join(",")])
+            .output();
+        match q {
+            Ok(o) if String::from_utf8_lossy(&o.stdout).trim().is_empty() => return true,
+            Ok(_) => {}
+            Err(_) => return false,
+        }
+        std::thread::sleep(std::time::Duration::from_secs(2));
+    }
+    false
+}
+
+/// Submit a study through `vamp slurm --submit` and return its two job ids.
+fn submit(cwd: &Path, args: &[&str]) -> Vec<String> {
+    let (code, out) = run_in(cwd, args);
+    assert_eq!(code, 0, "{out}");
+    let ids: Vec<String> = out
+        .lines()
+        .filter_map(|l| l.strip_prefix("submitted "))
+        .filter_map(|l| l.split_whitespace().nth(2).map(str::to_string))
+        .collect();
+    assert_eq!(ids.len(), 2, "{out}");
+    ids
+}
+
+/// On a machine with a Slurm cluster (CI starts a one-node one), a Sobol
+/// study and a design map submitted as 4-task arrays merge to the
+/// single-process results. Without `sbatch` it says so and passes.
+#[test]
+#[ignore = "needs a running Slurm cluster: .ci/slurm-up starts one"]
+fn slurm_arrays_give_the_single_process_sobol_indices_and_map() {
+    if std::process::Command::new("sinfo").output().is_err() {
+        eprintln!(
+            "skipped: no Slurm here (sinfo not found); .ci/slurm-up starts a one-node cluster"
+        );
+        return;
+    }
+    let (one, sh) = pair("slurm", "sobol.toml", SOBOL);
+    study(&one, "map.toml", MAP);
+    study(&sh, "map.toml", MAP);
+    let start = std::time::Instant::now();
+    let mut ids = submit(
+        &sh,
+        &[
+            "slurm",
+            "sobol.toml",
+            "--out",
+            "sobol",
+            "--tasks",
+            "4",
+            "--cpus-per-task",
+            "1",
+            "--submit",
+        ],
+    );
+    let mut args = vec![
+        "slurm",
+        "map.toml",
+        "--out",
+        "map",
+        "--tasks",
+        "4",
+        "--kind",
+        "map",
+        "--cpus-per-task",
+        "1",
+        "--submit",
+        "--",
+    ];
+    args.extend(MAP_ARGS);
+    ids.extend(submit(&sh, &args));
+    assert!(
+        wait_for_slurm(&ids, 240),
+        "the Slurm jobs did not finish in 4 minutes"
+    );
+    let array_wall = start.elapsed().as_secs_f64();
+    for out in ["sobol", "map"] {
+        assert!(
+            sh.join(out).join("README.md").exists(),
+            "the merge job wrote no {out}/README.md; its log is in {}",
+            sh.join(out).join("shards").display()
+        );
+    }
+    // one process each, one thread as each merge job had
+    let start = std::time::Instant::now();
+    ok_in(
+        &one,
+        &[
+            "sensitivity",
+            "sobol.toml",
+            "--out",
+            "sobol",
+            "--quiet",
+            "--threads",
+            "1",
+        ],
+    );
+    let mut args = vec![
+        "map",
+        "map.toml",
+        "--out",
+        "map",
+        "--quiet",
+        "--threads",
+        "1",
+    ];
+    args.extend(MAP_ARGS);
+    ok_in(&one, &args);
+    let one_wall = start.elapsed().as_secs_f64();
+    assert_same_reports(&one.join("sobol"), &sh.join("sobol"));
+    assert_same_reports(&one.join("map"), &sh.join("map"));
+    eprintln!(
+        "Slurm arrays (submission to merged reports) {array_wall:.1} s; one process each {one_wall:.1} s"
+    );
+}
