@@ -325,10 +325,9 @@ fn the_audit_gap_of_the_regression_case_is_integration_error() {
 }
 
 /// MODEL.md's audit bound at the default tolerance on the regression case:
-/// not met yet (1.1e-6). Kept as the record of what is to be fixed in the
-/// solver's error control; run with `--ignored`.
+/// met since the error allowance follows |E(0)| where gravity makes it
+/// smaller than the beam's E_b(0) (it was 1.1e-6 on the E_b(0) scale).
 #[test]
-#[ignore = "known gap: the default solver.tolerance misses MODEL.md's audit bound on this case"]
 fn the_regression_case_meets_the_audit_bound_at_the_default_tolerance() {
     let a = audit_at(Model::default().solver.tolerance);
     assert!(a < 1e-6, "energy audit {a:e} of E(0)");

@@ -452,6 +452,29 @@ pub fn simulate_with(model: &Model, opts: RunOptions) -> Result<Run, SimError> {
     system.set_error_scale(scale);
 
     let mut drv = Driver::new(model, system, y0, e0);
+    // the audit is relative to |E(0)|, which gravity can make smaller than
+    // the beam's E_b(0): allow errors on that smaller scale (at most 100x
+    // tighter, where the weight's potential all but cancels E_b(0))
+    // (a run from rest has E(0) = 0 and its own audit scale; a run without
+    // gravity has E(0) = E_b(0) and keeps its steps bit for bit)
+    let e_total = drv.total0.abs();
+    if model.simulation.gravity != 0.0 && e_total > 0.0 && e_total < energy_scale {
+        let f = (e_total / energy_scale).max(1e-4);
+        let scale: Vec<f64> = drv
+            .system
+            .error_scale_of()
+            .iter()
+            .enumerate()
+            .map(|(i, s)| {
+                if i >= layout.audit {
+                    s * f
+                } else {
+                    s * f.sqrt()
+                }
+            })
+            .collect();
+        drv.system.set_error_scale(scale);
+    }
     drv.run(&opts, start);
     let series = std::mem::take(&mut drv.series);
     let sc: Scores = score(&series.t, &series.w_attach, &series.beam_energy);

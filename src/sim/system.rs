@@ -287,6 +287,11 @@ impl Coupled {
     }
 
     /// Set the absolute error allowance of every state.
+    /// The error allowance of each state.
+    pub fn error_scale_of(&self) -> &[f64] {
+        &self.scale
+    }
+
     pub fn set_error_scale(&mut self, scale: Vec<f64>) {
         assert_eq!(scale.len(), self.layout.len);
         self.scale = scale;
