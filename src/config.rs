@@ -929,6 +929,34 @@ pub fn apply_override(table: &mut toml::Table, assignment: &str) -> Result<(), C
     let section = section.as_table_mut().ok_or_else(|| {
         ConfigError::Parse(format!("`{}` is not a section of the model", parts[0]))
     })?;
+    // one element of a list key: mechanism.friction_coulomb[0]=0.001
+    if let Some((name, rest)) = parts[1].split_once('[') {
+        let bad = |why: String| ConfigError::Parse(format!("override key `{key}`: {why}"));
+        let index: usize = rest
+            .strip_suffix(']')
+            .and_then(|i| i.trim().parse().ok())
+            .ok_or_else(|| bad("an element is written KEY[INDEX], for example mechanism.friction_coulomb[0] (joint 1)".into()))?;
+        let list = match section.get_mut(name) {
+            Some(toml::Value::Array(a)) => a,
+            Some(_) => return Err(bad(format!("`{}.{name}` is not a list", parts[0]))),
+            None => {
+                return Err(bad(format!(
+                    "[{}] has no list `{name}` (the list keys are joint pairs such as mechanism.friction_coulomb)",
+                    parts[0]
+                )))
+            }
+        };
+        let len = list.len();
+        let slot = list.get_mut(index).ok_or_else(|| {
+            bad(format!(
+                "index {index} is out of range: `{}.{name}` has {len} elements, indices 0 to {}",
+                parts[0],
+                len.saturating_sub(1)
+            ))
+        })?;
+        *slot = parse_value(value.trim());
+        return Ok(());
+    }
     section.insert(parts[1].to_string(), parse_value(value.trim()));
     Ok(())
 }

@@ -608,3 +608,40 @@ fn vamp_frf_follows_the_linear_response_resumes_and_names_bad_keys() {
         }
     }
 }
+
+/// One element of a joint-pair key can be set alone (a study variable such
+/// as `mechanism.friction_coulomb[0]`), and a bad element is named.
+#[test]
+fn one_element_of_a_joint_pair_is_set_alone_and_a_bad_one_is_named() {
+    let m = Model::default()
+        .with_overrides(&[
+            "mechanism.friction_coulomb=[0.002, 0.003]",
+            "mechanism.friction_coulomb[0]=0.001",
+        ])
+        .unwrap();
+    assert_eq!(m.mechanism.friction_coulomb, [0.001, 0.003]);
+    let m = m.with_overrides(&["mechanism.inertia[1]=0.5"]).unwrap();
+    assert_eq!(m.mechanism.inertia[1], 0.5);
+    for (set, says) in [
+        (
+            "mechanism.friction_coulomb[2]=0.1",
+            "index 2 is out of range",
+        ),
+        ("mechanism.l2[0]=0.2", "is not a list"),
+        ("mechanism.friction_coulomb[x]=0.1", "KEY[INDEX]"),
+        ("mechanism.nothing[0]=0.1", "has no list `nothing`"),
+    ] {
+        let e = Model::default()
+            .with_overrides(&[set])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(says), "{set}: {e}");
+    }
+    // the value is still validated as a whole
+    let e = Model::default()
+        .with_overrides(&["mechanism.friction_coulomb[1]=-1"])
+        .and_then(|m| m.validate().map(|_| m))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("friction_coulomb[1]"), "{e}");
+}

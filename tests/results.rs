@@ -50,6 +50,14 @@ const FOLDERS: &[(&str, &[&str])] = &[
             "--quiet",
         ],
     ),
+    (
+        "rlc-inertia-free",
+        &["optimise", "studies/rlc-inertia-free.toml", "--quiet"],
+    ),
+    (
+        "frf-inertial-control",
+        &["frf", "studies/frf-inertial-control.toml", "--quiet"],
+    ),
 ];
 
 /// JSON fields that may differ between two runs of the same code.
