@@ -500,6 +500,15 @@ impl Model {
         }
     }
 
+    /// The numeric value of a `section.key` of this model, if it has one
+    /// (an integer read as a float).
+    pub fn number(&self, key: &str) -> Option<f64> {
+        let (section, name) = key.split_once('.')?;
+        let t = self.to_table();
+        let v = t.get(section)?.as_table()?.get(name)?;
+        v.as_float().or_else(|| v.as_integer().map(|i| i as f64))
+    }
+
     /// This model as TOML text that `Model::from_toml_str` reads back unchanged.
     pub fn to_toml_string(&self) -> String {
         toml::to_string(self).expect("a Model always serialises")

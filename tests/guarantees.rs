@@ -273,7 +273,7 @@ fn a_closed_pipe_ends_quietly_and_a_full_device_is_a_clear_error() {
 fn a_second_writer_on_one_folder_is_refused_with_the_holders_pid() {
     let dir = tmp("lock");
     let out = dir.join("out");
-    let lock = vamp::cli::files::OutLock::acquire(&out).unwrap();
+    let lock = vamp::report::files::OutLock::acquire(&out).unwrap();
     let holder = std::fs::read_to_string(lock.path()).unwrap();
     assert_eq!(holder.trim(), std::process::id().to_string());
     let study = write(&dir, "study.toml", SMALL);

@@ -2,7 +2,8 @@
 //! re-optimised first when the file asks), then write the table, the
 //! overlaid time histories, the bar chart and a README that ranks them.
 
-use super::optimise::{open_journal, pool, progress, write_evaluations};
+use super::common::{open_journal, pool, progress};
+use super::optimise::write_evaluations;
 use crate::config::Model;
 use crate::report::plot::{
     colours, write_bar_chart, write_figure, BarChart, BarMarkers, BarPanel, Colour, Corner, Figure,
@@ -96,7 +97,7 @@ pub fn compare(file: &Path, out: &Path, args: &CompareArgs) -> Result<()> {
         },
     );
     let path = out.join("README.md");
-    super::files::write_atomic(&path, readme)
+    crate::report::files::write_atomic(&path, readme)
         .with_context(|| format!("cannot write {}", path.display()))?;
     let report = json!({
         "comparison": spec,
@@ -108,7 +109,7 @@ pub fn compare(file: &Path, out: &Path, args: &CompareArgs) -> Result<()> {
             "simulations_run": simulations,
         },
     });
-    super::files::write_json(&out.join("comparison.json"), &report, None)?;
+    crate::report::files::write_json(&out.join("comparison.json"), &report, None)?;
     write_table_csv(&out.join("table.csv"), &spec, &outcomes, &order)?;
 
     crate::outln!(
@@ -233,7 +234,7 @@ fn run_variant(
     if spec.reoptimise.is_none() {
         pb.inc(1);
     }
-    super::files::write_atomic(dir.join("model.toml"), model.to_toml_string())?;
+    crate::report::files::write_atomic(dir.join("model.toml"), model.to_toml_string())?;
     let run = simulate(&model);
     simulations += 1;
     let modes = modal_analysis(&model);
@@ -260,10 +261,10 @@ fn run_variant(
         Err(e) => (None, Some(e.to_string()), None),
     };
     if let Some(s) = &summary {
-        super::files::write_json(&dir.join("summary.json"), s, None)?;
+        crate::report::files::write_json(&dir.join("summary.json"), s, None)?;
     }
     if let Ok(m) = &modes {
-        super::files::write_json(&dir.join("modes.json"), m, None)?;
+        crate::report::files::write_json(&dir.join("modes.json"), m, None)?;
     }
     let outcome = Outcome {
         name: v.name.clone(),
@@ -460,7 +461,7 @@ fn write_table_csv(
     outcomes: &[Outcome],
     order: &[usize],
 ) -> Result<()> {
-    let mut w = super::files::csv_writer(path)?;
+    let mut w = crate::report::files::csv_writer(path)?;
     let vars: Vec<String> = spec
         .reoptimise
         .iter()
@@ -526,7 +527,7 @@ fn write_table_csv(
         row.push(o.reason.clone().unwrap_or_default());
         w.write_record(&row)?;
     }
-    super::files::finish_csv(w)?;
+    crate::report::files::finish_csv(w)?;
     Ok(())
 }
 

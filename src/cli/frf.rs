@@ -1,8 +1,8 @@
 //! `vamp frf`: the frequency response of a design, simulated from rest
 //! under a harmonic force over a band, beside the linear response.
 
-use super::files::{csv_writer, finish_csv, write_atomic, write_json};
-use super::optimise::{open_journal, pool, progress};
+use super::common::{open_journal, pool, progress};
+use crate::report::files::{csv_writer, finish_csv, write_atomic, write_json};
 use crate::report::optimise::num;
 use crate::report::plot::{colours, write_figure, Figure, Line, Panel, Stroke};
 use crate::study::evaluate::{Evaluator, Record};

@@ -1,7 +1,8 @@
 //! `vamp optimise` with `objective.scores`: the trade-off front by NSGA-II,
 //! with the baselines marked, the hypervolume and the knee design.
 
-use super::optimise::{design_json, open_journal, pool, progress, write_evaluations, OptimiseArgs};
+use super::common::{open_journal, pool, progress};
+use super::optimise::{design_json, write_evaluations, OptimiseArgs};
 use crate::report::plot::{colours, write_figure, Figure, Line, Panel, Stroke};
 use crate::study::evaluate::{Evaluator, Record};
 use crate::study::mixed::relaxed_point;
@@ -96,7 +97,7 @@ pub fn front(spec: &StudySpec, base: &Model, out: &Path, args: &OptimiseArgs) ->
     let knee = pareto::knee(&pts).map(|k| front[k]);
     let record_of = |m: &Member| records.iter().find(|r| r.stream == 0 && r.seq == m.seq);
     // pareto.csv: variables and every score
-    let mut w = super::files::csv_writer(out.join("pareto.csv"))?;
+    let mut w = crate::report::files::csv_writer(out.join("pareto.csv"))?;
     let mut header: Vec<String> = spec.variables.iter().map(|v| v.key.clone()).collect();
     header.extend(
         scores
@@ -132,7 +133,7 @@ pub fn front(spec: &StudySpec, base: &Model, out: &Path, args: &OptimiseArgs) ->
         row.push((Some(i) == knee).to_string());
         w.write_record(&row)?;
     }
-    super::files::finish_csv(w)?;
+    crate::report::files::finish_csv(w)?;
     // the knee as a model file
     let mut knee_json = serde_json::Value::Null;
     if let Some(k) = knee.and_then(|k| record_of(&all[k])) {
@@ -164,7 +165,7 @@ pub fn front(spec: &StudySpec, base: &Model, out: &Path, args: &OptimiseArgs) ->
         "wall_time_s": wall,
         "threads": pool.current_num_threads(),
     });
-    super::files::write_json(&out.join("pareto.json"), &report, Some(spec.study.seed))?;
+    crate::report::files::write_json(&out.join("pareto.json"), &report, Some(spec.study.seed))?;
     // the figure: the front, the knee, the baselines
     let fig = front_figure(spec, &scores, &senses, &pts, &all, knee, &baselines);
     write_figure(out, "pareto", &fig)?;
@@ -189,7 +190,7 @@ pub fn front(spec: &StudySpec, base: &Model, out: &Path, args: &OptimiseArgs) ->
         wall_s: wall,
         threads: pool.current_num_threads(),
     });
-    super::files::write_atomic(out.join("README.md"), readme)?;
+    crate::report::files::write_atomic(out.join("README.md"), readme)?;
     crate::outln!(
         "{}: {} evaluations, {} designs on the front, hypervolume {hv:.6e}, in {wall:.1} s on {} threads",
         spec.study.name,

@@ -1,8 +1,8 @@
 //! `vamp map`: a design map of a study over two of its variables, from the
 //! simulation and from the linear modal analysis, with heat maps.
 
-use super::files::{csv_writer, finish_csv, write_atomic, write_json};
-use super::optimise::{open_journal, pool, progress};
+use super::common::{open_journal, pool, progress};
+use crate::report::files::{csv_writer, finish_csv, write_atomic, write_json};
 use crate::report::heatmap::{write_heatmaps, Grid, HeatMap};
 use crate::report::optimise::num;
 use crate::study::evaluate::{Evaluator, Record};

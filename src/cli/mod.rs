@@ -1,8 +1,8 @@
 //! The command line: argument parsing and the edge where models are read
 //! from files and results written to disk.
 
+pub mod common;
 pub mod compare;
-pub mod files;
 pub mod frf;
 pub mod front;
 pub mod map;
@@ -14,6 +14,7 @@ pub mod thresholds;
 
 use crate::cases::{case, CASES};
 use crate::config::{ConfigError, Model};
+use crate::report::files;
 use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand};
 use std::path::{Path, PathBuf};

@@ -1,13 +1,13 @@
 //! `vamp optimise`: run a study's optimiser with a progress bar, then write
 //! the evaluations, the best design and its figures.
 
+use super::common::{open_journal, pool, progress};
 use crate::report::plot::{write_figure, Figure, Line, Panel};
 use crate::sim::simulate;
 use crate::study::evaluate::{Evaluator, Record};
 use crate::study::spec::{Sense, SCORES};
-use crate::study::{optimise, Journal, StudySpec};
-use anyhow::{bail, Context, Result};
-use indicatif::{ProgressBar, ProgressStyle};
+use crate::study::{optimise, StudySpec};
+use anyhow::{bail, Result};
 use serde_json::json;
 use std::path::Path;
 use std::sync::Mutex;
@@ -21,46 +21,6 @@ pub struct OptimiseArgs {
     pub threads: Option<usize>,
     pub resume: bool,
     pub quiet: bool,
-}
-
-/// A progress bar for `n` evaluations, hidden when `quiet`.
-pub fn progress(n: usize, quiet: bool) -> ProgressBar {
-    if quiet {
-        return ProgressBar::hidden();
-    }
-    let pb = ProgressBar::new(n as u64);
-    pb.set_style(
-        ProgressStyle::with_template(
-            "{bar:32} {pos}/{len} evaluations  {per_sec}  eta {eta}  {msg}",
-        )
-        .expect("valid template"),
-    );
-    pb
-}
-
-/// Open a study's journal in `out`, refusing to overwrite one without `--resume`.
-pub fn open_journal(out: &Path, resume: bool) -> Result<Journal> {
-    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
-    let path = out.join("journal.jsonl");
-    if path.exists() && !resume {
-        bail!(
-            "{} already holds a study journal: pass --resume to continue it, or choose another --out",
-            out.display()
-        );
-    }
-    Journal::open(&path, resume)
-}
-
-/// A rayon pool with the requested number of threads.
-pub fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
-    let mut b = rayon::ThreadPoolBuilder::new();
-    if let Some(t) = threads {
-        if t == 0 {
-            bail!("--threads = 0: give at least 1");
-        }
-        b = b.num_threads(t);
-    }
-    Ok(b.build()?)
 }
 
 /// Run `vamp optimise`.
@@ -208,7 +168,7 @@ pub fn optimise(study: &Path, out: &Path, args: &OptimiseArgs) -> Result<()> {
         best_run = Some(run);
     }
     write_figure(out, "convergence", &convergence(&spec, &records))?;
-    super::files::write_json(&out.join("best.json"), &report, Some(spec.study.seed))?;
+    crate::report::files::write_json(&out.join("best.json"), &report, Some(spec.study.seed))?;
     let stats = json!({
         "wall_time_s": wall,
         "search_wall_time_s": search_wall,
@@ -218,7 +178,7 @@ pub fn optimise(study: &Path, out: &Path, args: &OptimiseArgs) -> Result<()> {
         "simulations_run": simulations,
         "evaluations_per_s": (records.len() - reused) as f64 / search_wall,
     });
-    super::files::write_json(&out.join("run.json"), &stats, Some(spec.study.seed))?;
+    crate::report::files::write_json(&out.join("run.json"), &stats, Some(spec.study.seed))?;
     let readme = crate::report::optimise::readme(&crate::report::optimise::OptimiseView {
         study_file: study,
         out,
@@ -236,7 +196,7 @@ pub fn optimise(study: &Path, out: &Path, args: &OptimiseArgs) -> Result<()> {
         wall_s: wall,
         threads: pool.current_num_threads(),
     });
-    super::files::write_atomic(out.join("README.md"), readme)?;
+    crate::report::files::write_atomic(out.join("README.md"), readme)?;
     let unit = SCORES
         .iter()
         .find(|(n, _)| *n == spec.objective.score)
@@ -301,7 +261,7 @@ pub fn gear_margin_note(spec: &StudySpec, base: &crate::Model) {
 /// A design as a model file that `vamp simulate --config` reruns, with a
 /// comment saying what it is.
 pub fn write_design(path: &Path, what: &str, model: &crate::Model) -> Result<()> {
-    super::files::write_atomic(
+    crate::report::files::write_atomic(
         path,
         format!(
             "# {what} (vamp optimise); rerun with\n# vamp simulate --config {}\n{}",
@@ -338,7 +298,7 @@ pub fn design_json(ev: &Evaluator<'_>, e: &crate::study::Evaluation) -> serde_js
 /// One row per evaluation, in request order.
 pub fn write_evaluations(path: &Path, ev: &Evaluator<'_>, records: &[Record]) -> Result<()> {
     let spec = ev.spec;
-    let mut w = super::files::AtomicFile::create(path)?;
+    let mut w = crate::report::files::AtomicFile::create(path)?;
     let mut header = vec!["stream".to_string(), "seq".to_string()];
     header.extend(spec.variables.iter().map(|v| v.key.clone()));
     header.extend(

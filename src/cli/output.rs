@@ -51,14 +51,14 @@ pub fn write_run(dir: &Path, model: &Model, run: &Run) -> Result<()> {
         .map(|(c, u)| (c.to_string(), serde_json::Value::from(*u)))
         .collect();
     summary["timeseries"] = serde_json::json!({ "file": "timeseries.csv", "units": units });
-    super::files::write_json(&dir.join("summary.json"), &summary, None)?;
-    super::files::write_atomic(dir.join("model.toml"), model.to_toml_string())?;
+    crate::report::files::write_json(&dir.join("summary.json"), &summary, None)?;
+    crate::report::files::write_atomic(dir.join("model.toml"), model.to_toml_string())?;
     Ok(())
 }
 
 /// Write a time series as CSV with the header of `TimeSeries::HEADER`.
 pub fn write_series(path: &Path, s: &TimeSeries) -> Result<()> {
-    let mut w = super::files::AtomicFile::create(path)?;
+    let mut w = crate::report::files::AtomicFile::create(path)?;
     writeln!(w, "{}", TimeSeries::HEADER.join(","))?;
     let mut line = String::with_capacity(160);
     for k in 0..s.len() {

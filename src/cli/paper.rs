@@ -84,7 +84,7 @@ pub fn paper(out: &Path) -> Result<()> {
     let overview = entries.last().map(|e| e.stem.clone()).unwrap_or_default();
     let readme = paper::readme(&outcomes, &claims, &entries, &overview);
     let readme_path = out.join("README.md");
-    super::files::write_atomic(&readme_path, readme)
+    crate::report::files::write_atomic(&readme_path, readme)
         .with_context(|| format!("cannot write {}", readme_path.display()))?;
 
     let held = claims.iter().filter(|c| c.holds).count();

@@ -8,7 +8,8 @@
 //! folder with `--resume` reuses every design already evaluated, and the
 //! README lists every method whose results the folder holds.
 
-use super::optimise::{open_journal, pool, progress, write_evaluations};
+use super::common::{open_journal, pool, progress};
+use super::optimise::write_evaluations;
 use crate::config::Model;
 use crate::report::plot::write_figure;
 use crate::report::sensitivity::{self as figs, PointStatus};
@@ -326,7 +327,7 @@ pub fn sensitivity(study: &Path, out: &Path, args: &SensitivityArgs) -> Result<(
         result,
     };
     write_indices(&out.join(format!("{name}.csv")), &report)?;
-    super::files::write_json(
+    crate::report::files::write_json(
         &out.join(format!("{name}.json")),
         &report,
         Some(report.seed),
@@ -352,7 +353,7 @@ pub fn sensitivity(study: &Path, out: &Path, args: &SensitivityArgs) -> Result<(
         }
     }
     reports.sort_by_key(Report::method);
-    super::files::write_atomic(out.join("README.md"), readme(&reports))?;
+    crate::report::files::write_atomic(out.join("README.md"), readme(&reports))?;
 
     let failed: usize = report.not_ok.values().sum();
     crate::outln!(
@@ -484,7 +485,7 @@ fn csv_num(v: Option<f64>) -> String {
 
 /// `DIR/<method>.csv`: one row per score and variable, in rank order.
 fn write_indices(path: &Path, rep: &Report) -> Result<()> {
-    let mut w = super::files::csv_writer(path)?;
+    let mut w = crate::report::files::csv_writer(path)?;
     let head: &[&str] = match rep.result {
         MethodResult::Oat(_) => &[
             "score_at_base",
@@ -659,7 +660,7 @@ fn write_indices(path: &Path, rep: &Report) -> Result<()> {
             w.write_record(&row)?;
         }
     }
-    super::files::finish_csv(w)?;
+    crate::report::files::finish_csv(w)?;
     Ok(())
 }
 

@@ -3,9 +3,13 @@
 //! paper reproduction ([`paper_figures`]) and of the sensitivity methods
 //! ([`sensitivity`]).
 
+pub mod calibrate;
+pub mod files;
+pub mod format;
 pub mod heatmap;
 pub mod optimise;
 pub mod paper_figures;
 pub mod plot;
 pub mod sensitivity;
 pub mod shape;
+pub mod thresholds;

@@ -841,3 +841,39 @@ fn draw_bar_panel<DB: DrawingBackend>(
     }
     Ok(())
 }
+
+/// The colour of the i-th mechanism (or variant) of a figure.
+pub fn mech_colour(i: usize) -> Colour {
+    [
+        colours::BLUE,
+        colours::GREEN,
+        colours::ORANGE,
+        colours::GREY,
+    ][i % 4]
+}
+
+/// A vertical segment.
+pub fn vline(
+    label: Option<&str>,
+    x: f64,
+    (y0, y1): (f64, f64),
+    c: Colour,
+    s: Stroke,
+    w: u32,
+) -> Line {
+    Line::new(label, vec![x, x], vec![y0, y1], c).styled(s, w)
+}
+
+/// The span of the finite values, or (0, 1).
+pub fn yspan<'a>(v: impl Iterator<Item = &'a f64>) -> (f64, f64) {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for &x in v.filter(|x| x.is_finite()) {
+        lo = lo.min(x);
+        hi = hi.max(x);
+    }
+    if lo.is_finite() {
+        (lo, hi)
+    } else {
+        (0.0, 1.0)
+    }
+}

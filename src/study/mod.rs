@@ -15,6 +15,7 @@ pub mod map;
 pub mod mixed;
 pub mod optimise;
 pub mod pareto;
+pub mod progress;
 pub mod sensitivity;
 pub mod space;
 pub mod spec;

@@ -1,0 +1,85 @@
+//! What every study command shares: the worker pool, the progress bar, the
+//! journal in the output folder and the running cost kept in timing.json.
+//! Commands open their journal here and nowhere else.
+
+use crate::report::files;
+use crate::study::progress::Progress;
+use crate::study::thresholds::Timing;
+use crate::study::Journal;
+use anyhow::{bail, Context, Result};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::Path;
+
+/// A progress bar for `n` evaluations, hidden when `quiet`.
+pub fn progress(n: usize, quiet: bool) -> ProgressBar {
+    if quiet {
+        return ProgressBar::hidden();
+    }
+    let pb = ProgressBar::new(n as u64);
+    pb.set_style(
+        ProgressStyle::with_template(
+            "{bar:32} {pos}/{len} evaluations  {per_sec}  eta {eta}  {msg}",
+        )
+        .expect("valid template"),
+    );
+    pb
+}
+
+/// Open a study's journal in `out`, refusing to overwrite one without `--resume`.
+pub fn open_journal(out: &Path, resume: bool) -> Result<Journal> {
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    let path = out.join("journal.jsonl");
+    if path.exists() && !resume {
+        bail!(
+            "{} already holds a study journal: pass --resume to continue it, or choose another --out",
+            out.display()
+        );
+    }
+    Journal::open(&path, resume)
+}
+
+/// Open a journal that sits in a folder of its own (created if need be)
+/// under the name journals go by, continuing it when `resume`.
+pub fn open_named_journal(dir: &Path, resume: bool) -> Result<Journal> {
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    Journal::open(&dir.join("journal.jsonl"), resume)
+}
+
+/// A rayon pool with the requested number of threads.
+pub fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
+    let mut b = rayon::ThreadPoolBuilder::new();
+    if let Some(t) = threads {
+        if t == 0 {
+            bail!("--threads = 0: give at least 1");
+        }
+        b = b.num_threads(t);
+    }
+    Ok(b.build()?)
+}
+
+impl Progress for ProgressBar {
+    fn inc(&self, n: u64) {
+        ProgressBar::inc(self, n);
+    }
+
+    fn set_message(&self, message: String) {
+        ProgressBar::set_message(self, message);
+    }
+}
+
+/// Add this invocation to `timing.json` in `out` (a fresh run starts it anew).
+pub fn update_timing(out: &Path, resume: bool, wall: f64, simulations: usize) -> Result<Timing> {
+    let path = out.join("timing.json");
+    let before = if resume {
+        std::fs::read_to_string(&path)
+            .ok()
+            .and_then(|t| serde_json::from_str::<Timing>(&t).ok())
+            .unwrap_or_default()
+    } else {
+        Timing::default()
+    };
+    let now = before.add(wall, simulations);
+    files::write_json(&path, &now, None)
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    Ok(now)
+}

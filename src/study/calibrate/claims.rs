@@ -1,0 +1,158 @@
+//! The paper's claims at one set of assumptions: each claim's shortfall
+//! from holding, the control-gain checks, and the mismatch that sums them.
+
+use super::spec::Matching;
+use crate::paper::{self, CaseOutcome, Claim, Mechanism, ASYMMETRY_THRESHOLD};
+use serde::{Deserialize, Serialize};
+
+/// One claim at one set of assumptions.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ClaimCheck {
+    pub id: String,
+    pub holds: bool,
+    /// How far it is from holding (0 when it holds; see the module docs).
+    pub shortfall: f64,
+    /// The numbers that decide it (empty when read back from the journal).
+    #[serde(default)]
+    pub evidence: String,
+    #[serde(default)]
+    pub reason: Option<String>,
+}
+
+fn relu(x: f64) -> f64 {
+    x.max(0.0)
+}
+
+/// The shortfall of one claim from the six cases.
+pub fn shortfall(id: &str, cases: &[CaseOutcome]) -> f64 {
+    let a = ASYMMETRY_THRESHOLD;
+    let off = |c: &CaseOutcome, beam: bool| {
+        if beam {
+            c.beam_asymmetry()
+        } else {
+            c.joint1_asymmetry()
+        }
+        .map(|x| x.offset.abs())
+    };
+    match id {
+        "decay-order-inertia-free" | "decay-order-inertial" => {
+            let mech = if id.ends_with("inertial") {
+                Mechanism::Inertial
+            } else {
+                Mechanism::InertiaFree
+            };
+            let rate = |c| paper::find(cases, mech, c).and_then(|x| x.scores.decay_rate_energy);
+            match (
+                rate(paper::Circuit::Open),
+                rate(paper::Circuit::Resistor),
+                rate(paper::Circuit::Control),
+            ) {
+                (Some(o), Some(r), Some(c)) => {
+                    let s = r.abs().max(1e-12);
+                    relu((o - r) / s) + relu((r - c) / s)
+                }
+                _ => 1.0,
+            }
+        }
+        "joint1-non-symmetric" => cases
+            .iter()
+            .map(|c| off(c, false).map_or(1.0, |o| relu(a - o) / a))
+            .sum(),
+        "inertial-beam-non-symmetric" => cases
+            .iter()
+            .map(|c| match (c.mechanism, off(c, true)) {
+                (_, None) => 1.0,
+                (Mechanism::Inertial, Some(o)) => relu(a - o) / a,
+                (Mechanism::InertiaFree, Some(o)) => relu(o - a) / a,
+            })
+            .sum(),
+        _ => 1.0,
+    }
+}
+
+/// Every claim of [`paper::assess`] with its shortfall, then, with a
+/// positive `gain`, the significance check of each mechanism's control
+/// (`control-gain-inertia-free`, `control-gain-inertial`): its decay rate at
+/// least `1 + gain` times the resistor case's, the shortfall
+/// `max(0, (1 + gain) r - c) / r`.
+pub fn claim_checks(cases: &[CaseOutcome], gain: f64) -> Vec<ClaimCheck> {
+    let mut out: Vec<ClaimCheck> = paper::assess(cases)
+        .into_iter()
+        .map(|c: Claim| ClaimCheck {
+            id: c.id.to_string(),
+            holds: c.holds,
+            shortfall: if c.holds {
+                0.0
+            } else {
+                shortfall(c.id, cases).max(1e-3)
+            },
+            evidence: c.evidence,
+            reason: c.reason,
+        })
+        .collect();
+    if gain > 0.0 {
+        for mech in [Mechanism::InertiaFree, Mechanism::Inertial] {
+            let rate = |c| paper::find(cases, mech, c).and_then(|x| x.scores.decay_rate_energy);
+            let (r, c) = (
+                rate(paper::Circuit::Resistor),
+                rate(paper::Circuit::Control),
+            );
+            let (holds, short, evidence) = match (r, c) {
+                (Some(r), Some(c)) => {
+                    let s = relu(((1.0 + gain) * r - c) / r.abs().max(1e-12));
+                    (
+                        s == 0.0,
+                        s,
+                        format!(
+                            "control {c:.4} 1/s against resistor {r:.4} 1/s: a gain of {:+.1} % \
+                             (at least {:.0} % asked)",
+                            100.0 * (c / r - 1.0),
+                            100.0 * gain
+                        ),
+                    )
+                }
+                _ => (false, 1.0, "a decay rate is missing".to_string()),
+            };
+            out.push(ClaimCheck {
+                id: format!("control-gain-{}", mech.label()),
+                holds,
+                shortfall: if holds { 0.0 } else { short.max(1e-3) },
+                evidence,
+                reason: (!holds).then(|| {
+                    format!(
+                        "the {} control is not significantly better than the resistor",
+                        mech.label()
+                    )
+                }),
+            });
+        }
+    }
+    out
+}
+
+/// The outer cost (see the module docs).
+pub fn mismatch(distances: &[f64], claims: &[ClaimCheck], m: &Matching) -> f64 {
+    distances.iter().sum::<f64>() / m.tolerance
+        + m.claim_weight * claims.iter().map(|c| c.shortfall).sum::<f64>()
+}
+
+/// Whether a set reproduces the paper: every threshold within the tolerance
+/// and every claim holding.
+pub fn reproduces(distances: &[f64], claims: &[ClaimCheck], m: &Matching) -> bool {
+    distances.iter().all(|d| *d <= m.tolerance) && claims.iter().all(|c| c.holds)
+}
+
+/// The ids of the checks of [`claim_checks`], in its order.
+pub fn claim_ids() -> Vec<String> {
+    [
+        "decay-order-inertia-free",
+        "decay-order-inertial",
+        "inertial-lowers-frequency",
+        "joint1-non-symmetric",
+        "inertial-beam-non-symmetric",
+        "control-gain-inertia-free",
+        "control-gain-inertial",
+    ]
+    .map(String::from)
+    .to_vec()
+}
