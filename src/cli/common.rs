@@ -62,6 +62,10 @@ impl Progress for ProgressBar {
         ProgressBar::inc(self, n);
     }
 
+    fn inc_length(&self, n: u64) {
+        ProgressBar::inc_length(self, n);
+    }
+
     fn set_message(&self, message: String) {
         ProgressBar::set_message(self, message);
     }

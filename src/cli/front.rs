@@ -2,7 +2,8 @@
 //! with the baselines marked, the hypervolume and the knee design.
 
 use super::common::{open_journal, pool, progress};
-use super::optimise::{design_json, write_evaluations, OptimiseArgs};
+use super::optimise::{design_json, OptimiseArgs};
+use crate::report::evaluations::write_evaluations;
 use crate::report::plot::{colours, write_figure, Figure, Line, Panel, Stroke};
 use crate::study::evaluate::{Evaluator, Record};
 use crate::study::mixed::relaxed_point;
@@ -73,7 +74,7 @@ pub fn front(spec: &StudySpec, base: &Model, out: &Path, args: &OptimiseArgs) ->
     let bev = Evaluator::new(spec, base.clone(), Some(&journal));
     let baselines = pool.install(|| crate::study::baselines::evaluate(&bev));
     let wall = start.elapsed().as_secs_f64();
-    write_evaluations(&out.join("evaluations.csv"), &ev, &records)?;
+    write_evaluations(&out.join("evaluations.csv"), ev.spec, &records)?;
     // the front over every feasible evaluation
     let nd = pareto::non_dominated(&all);
     let mut front: Vec<usize> = nd;

@@ -52,7 +52,7 @@ pub fn map(study: &Path, out: &Path, args: &MapArgs) -> Result<()> {
         bail!("--points = {}: give 2 to 201 points per axis", args.points);
     }
     if let Some(at) = &args.at {
-        base = super::sensitivity::read_best(at)?;
+        base = crate::study::best::read_best(at)?;
     }
     let ix = axis_variable(&spec.variables, &args.x).map_err(anyhow::Error::msg)?;
     let iy = axis_variable(&spec.variables, &args.y).map_err(anyhow::Error::msg)?;

@@ -2,6 +2,7 @@
 //! the evaluations, the best design and its figures.
 
 use super::common::{open_journal, pool, progress};
+use crate::report::evaluations::write_evaluations;
 use crate::report::plot::{write_figure, Figure, Line, Panel};
 use crate::sim::simulate;
 use crate::study::evaluate::{Evaluator, Record};
@@ -73,7 +74,7 @@ pub fn optimise(study: &Path, out: &Path, args: &OptimiseArgs) -> Result<()> {
     let baselines = pool.install(|| crate::study::baselines::evaluate(&bev));
     bpb.finish_and_clear();
     let wall = start.elapsed().as_secs_f64();
-    write_evaluations(&out.join("evaluations.csv"), &ev, &records)?;
+    write_evaluations(&out.join("evaluations.csv"), ev.spec, &records)?;
     let best = optimise::best(&records);
     let verdict = crate::study::baselines::verdict(
         best.map(|b| &b.eval),
@@ -293,60 +294,6 @@ pub fn design_json(ev: &Evaluator<'_>, e: &crate::study::Evaluation) -> serde_js
         }
     }
     serde_json::Value::Object(m)
-}
-
-/// One row per evaluation, in request order.
-pub fn write_evaluations(path: &Path, ev: &Evaluator<'_>, records: &[Record]) -> Result<()> {
-    let spec = ev.spec;
-    let mut w = crate::report::files::AtomicFile::create(path)?;
-    let mut header = vec!["stream".to_string(), "seq".to_string()];
-    header.extend(spec.variables.iter().map(|v| v.key.clone()));
-    header.extend(
-        [
-            "status",
-            "feasible",
-            "objective",
-            "objective_nominal",
-            "objective_robust",
-            "cost",
-        ]
-        .map(String::from),
-    );
-    header.extend(SCORES.iter().map(|(n, u)| format!("{n} ({u})")));
-    header.extend(["limit_time (s)", "simulations", "wall_time (s)", "reason"].map(String::from));
-    let mut csv = csv::Writer::from_writer(&mut w);
-    csv.write_record(&header)?;
-    let f = |v: Option<f64>| v.map(|x| format!("{x:e}")).unwrap_or_default();
-    for r in records {
-        let e = &r.eval;
-        let mut row = vec![r.stream.to_string(), r.seq.to_string()];
-        let p = Evaluator::point_of(e);
-        row.extend((0..spec.variables.len()).map(|i| match p.levels[i] {
-            crate::study::space::Level::Number if !spec.variables[i].integer => {
-                format!("{:e}", p.values[i])
-            }
-            _ => ev.space.describe(i, &p),
-        }));
-        row.push(e.status.clone());
-        row.push(e.feasible.to_string());
-        row.push(f(e.objective));
-        row.push(f(e.nominal));
-        row.push(f(e.robust));
-        row.push(format!("{:e}", e.cost));
-        row.extend(
-            SCORES
-                .iter()
-                .map(|(n, _)| f(e.scores.get(*n).copied().flatten())),
-        );
-        row.push(f(e.limit_time));
-        row.push(e.simulations.to_string());
-        row.push(format!("{:.4}", e.wall_time_s));
-        row.push(e.reason.clone().unwrap_or_default());
-        csv.write_record(&row)?;
-    }
-    csv.flush()?;
-    drop(csv);
-    w.commit()
 }
 
 /// Best feasible objective against evaluations.

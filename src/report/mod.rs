@@ -4,6 +4,8 @@
 //! ([`sensitivity`]).
 
 pub mod calibrate;
+pub mod compare;
+pub mod evaluations;
 pub mod files;
 pub mod format;
 pub mod heatmap;

@@ -6,6 +6,7 @@
 //! and over the box ([`sensitivity`]).
 
 pub mod baselines;
+pub mod best;
 pub mod calibrate;
 pub mod compare;
 pub mod evaluate;

@@ -34,6 +34,8 @@
 pub mod local;
 pub mod morris;
 pub mod oat;
+pub mod report;
+pub mod run;
 pub mod sobol;
 
 use super::spec::{StudySpec, Variable, SCORES};

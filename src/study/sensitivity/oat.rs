@@ -148,6 +148,12 @@ pub fn analyse(s: &Sweep, o: usize) -> OatIndex {
     }
 }
 
+/// The stream of the evaluations of variable `i`'s sweep (stream 0 is
+/// left to the base design).
+pub fn sweep_stream(i: usize) -> usize {
+    i + 1
+}
+
 /// Sweep every variable of `vars` around `base` (unit coordinates).
 pub fn run(r: &dyn Response, vars: &[Variable], base: &[f64], s: &OatSettings) -> OatResult {
     let grids: Vec<(Vec<f64>, usize)> = base.iter().map(|&u0| grid(s.points, u0)).collect();
@@ -157,7 +163,7 @@ pub fn run(r: &dyn Response, vars: &[Variable], base: &[f64], s: &OatSettings) -
             let mut unit = base.to_vec();
             unit[i] = u;
             jobs.push(Job {
-                stream: i + 1,
+                stream: sweep_stream(i),
                 seq: k,
                 unit,
             });

@@ -2,7 +2,7 @@
 //! chart of local elasticities, Morris' sigma against mu*, and bar charts
 //! of Sobol indices with their confidence intervals.
 
-use super::plot::{colours, Colour, Corner, Figure, Line, Panel, Stroke};
+use crate::report::plot::{colours, Colour, Corner, Figure, Line, Panel, Stroke};
 use crate::study::sensitivity::local::{LocalResult, Outcome};
 use crate::study::sensitivity::morris::MorrisResult;
 use crate::study::sensitivity::oat::Sweep;

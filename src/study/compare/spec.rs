@@ -1,0 +1,251 @@
+//! The comparison file of `vamp compare`: the variants, the base design and
+//! the optional re-optimisation each variant becomes a study of.
+
+use crate::config::{ConfigError, Model};
+use crate::study::spec::{
+    Base, Constraint, EvaluationSettings, Objective, Optimiser, StudyInfo, StudySpec, Variable,
+};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// `[comparison]`: the comparison's name and what it is about.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ComparisonInfo {
+    pub name: String,
+    /// One paragraph for the generated README.
+    #[serde(default)]
+    pub about: String,
+}
+
+/// `[[variant]]`: one named design, the base with some keys changed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Variant {
+    /// Short name; also the folder of its results (letters, digits, `-`, `_`, `.`).
+    pub name: String,
+    /// One line about it.
+    #[serde(default)]
+    pub about: String,
+    /// Overrides `KEY=VALUE` applied on top of the base.
+    #[serde(default)]
+    pub set: Vec<String>,
+}
+
+/// `[reoptimise]`: the variables searched again for every variant.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Reoptimise {
+    #[serde(default = "default_seed")]
+    pub seed: u64,
+    /// Design evaluations per variant.
+    #[serde(default = "default_budget")]
+    pub budget: usize,
+    #[serde(rename = "variable")]
+    pub variables: Vec<Variable>,
+    #[serde(default)]
+    pub objective: Objective,
+    #[serde(default, rename = "constraint")]
+    pub constraints: Vec<Constraint>,
+    #[serde(default)]
+    pub optimiser: Optimiser,
+    #[serde(default)]
+    pub evaluation: EvaluationSettings,
+}
+
+fn default_seed() -> u64 {
+    1
+}
+fn default_budget() -> usize {
+    40
+}
+
+/// A whole comparison file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ComparisonSpec {
+    pub comparison: ComparisonInfo,
+    #[serde(default)]
+    pub base: Base,
+    #[serde(rename = "variant")]
+    pub variants: Vec<Variant>,
+    pub reoptimise: Option<Reoptimise>,
+}
+
+/// The parts of a study file that a comparison fills in.
+#[derive(Serialize)]
+struct StudyParts {
+    study: StudyInfo,
+    base: Base,
+    variable: Vec<Variable>,
+    objective: Objective,
+    constraint: Vec<Constraint>,
+    optimiser: Optimiser,
+    evaluation: EvaluationSettings,
+}
+
+/// Folder names the command writes beside the variants' folders.
+pub const RESERVED: [&str; 1] = ["figures"];
+
+fn bad(key: &str, value: impl std::fmt::Display, allowed: impl Into<String>) -> ConfigError {
+    ConfigError::OutOfRange {
+        key: key.to_string(),
+        value: value.to_string(),
+        allowed: allowed.into(),
+    }
+}
+
+impl ComparisonSpec {
+    /// Parse a comparison from TOML text.
+    pub fn from_toml_str(text: &str) -> Result<ComparisonSpec, ConfigError> {
+        crate::config::from_toml_str(text)
+    }
+
+    /// The study that evaluates (and, with `[reoptimise]`, re-optimises)
+    /// variant `v`: its base is the comparison's base with the variant's
+    /// overrides after the base's own. Built through the study file's own
+    /// deserialiser, so every study key not given here keeps its default.
+    pub fn study_for(&self, v: &Variant) -> Result<StudySpec, ConfigError> {
+        let mut set = self.base.set.clone();
+        set.extend(v.set.iter().cloned());
+        let base = Base {
+            case: self.base.case.clone(),
+            model: self.base.model.clone(),
+            set,
+        };
+        let name = format!("{}/{}", self.comparison.name, v.name);
+        let parts = match &self.reoptimise {
+            Some(r) => StudyParts {
+                study: StudyInfo {
+                    name,
+                    seed: r.seed,
+                    budget: r.budget,
+                },
+                base,
+                variable: r.variables.clone(),
+                objective: r.objective.clone(),
+                constraint: r.constraints.clone(),
+                optimiser: r.optimiser.clone(),
+                evaluation: r.evaluation.clone(),
+            },
+            None => StudyParts {
+                study: StudyInfo {
+                    name,
+                    seed: default_seed(),
+                    budget: 1,
+                },
+                base,
+                variable: Vec::new(),
+                objective: Objective::default(),
+                constraint: Vec::new(),
+                optimiser: Optimiser::default(),
+                evaluation: EvaluationSettings::default(),
+            },
+        };
+        let value = toml::Value::try_from(&parts)
+            .map_err(|e| ConfigError::Parse(format!("variant `{}`: {e}", v.name)))?;
+        StudySpec::deserialize(value)
+            .map_err(|e| ConfigError::Parse(format!("variant `{}`: {e}", v.name)))
+    }
+
+    /// Check the comparison's own values; the models are checked when resolved.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        if self.comparison.name.trim().is_empty() {
+            return Err(bad("comparison.name", "\"\"", "must not be empty"));
+        }
+        if self.variants.len() < 2 {
+            return Err(bad(
+                "variant",
+                self.variants.len(),
+                "a comparison needs at least two [[variant]]s",
+            ));
+        }
+        for (i, v) in self.variants.iter().enumerate() {
+            let key = format!("variant[{i}].name");
+            let ok_chars = v
+                .name
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.'));
+            if v.name.is_empty() || !ok_chars || v.name.starts_with('.') {
+                return Err(bad(
+                    &key,
+                    format!("{:?}", v.name),
+                    "must be a non-empty folder name of letters, digits, `-`, `_` and `.` (not starting with `.`)",
+                ));
+            }
+            if RESERVED.contains(&v.name.as_str()) {
+                return Err(bad(
+                    &key,
+                    format!("{:?}", v.name),
+                    format!("is reserved for the comparison's own {} folder", v.name),
+                ));
+            }
+            if self.variants[..i].iter().any(|w| w.name == v.name) {
+                return Err(bad(&key, format!("{:?}", v.name), "appears twice"));
+            }
+            for (j, s) in v.set.iter().enumerate() {
+                if !s.contains('=') {
+                    return Err(bad(
+                        &format!("variant[{i}].set[{j}]"),
+                        format!("{s:?}"),
+                        "must be KEY=VALUE, e.g. \"mechanism.pivot_height=0.38\"",
+                    ));
+                }
+            }
+        }
+        if let Some(r) = &self.reoptimise {
+            if r.budget < 1 {
+                return Err(bad("reoptimise.budget", r.budget, "must be at least 1"));
+            }
+            let spec = self.study_for(&self.variants[0])?;
+            spec.validate().map_err(|e| match e {
+                ConfigError::OutOfRange {
+                    key,
+                    value,
+                    allowed,
+                } => {
+                    // the study's own names: [[variable]] is [[reoptimise.variable]] here
+                    let key = key
+                        .strip_prefix("study.")
+                        .map(str::to_string)
+                        .unwrap_or(key);
+                    bad(&format!("reoptimise.{key}"), value, allowed)
+                }
+                other => other,
+            })?;
+        }
+        Ok(())
+    }
+
+    /// Every variant's model: the base, then the variant's overrides, checked
+    /// (and, with `[reoptimise]`, with every variable a usable model key).
+    /// `dir` is the folder the comparison file is in.
+    pub fn models(&self, dir: &Path) -> anyhow::Result<Vec<Model>> {
+        self.variants
+            .iter()
+            .enumerate()
+            .map(|(i, v)| {
+                self.study_for(v)
+                    .map_err(anyhow::Error::from)
+                    .and_then(|spec| spec.base_model(dir))
+                    .map_err(|e| anyhow::anyhow!("variant[{i}] `{}`: {e:#}", v.name))
+            })
+            .collect()
+    }
+}
+
+/// Read and check a comparison file: the spec and every variant's model.
+pub fn load(path: &Path) -> anyhow::Result<(ComparisonSpec, Vec<Model>)> {
+    use anyhow::Context;
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("cannot read comparison file {}", path.display()))?;
+    let spec = ComparisonSpec::from_toml_str(&text)
+        .with_context(|| format!("in comparison file {}", path.display()))?;
+    spec.validate()
+        .with_context(|| format!("in comparison file {}", path.display()))?;
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let models = spec
+        .models(dir)
+        .with_context(|| format!("in comparison file {}", path.display()))?;
+    Ok((spec, models))
+}
