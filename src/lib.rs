@@ -5,8 +5,9 @@
 //! beam motion turns the generator fast. The physics is free of I/O:
 //! configuration ([`config`]), the model's parts ([`model`]), the
 //! arm-length controller ([`control`]) and the simulator ([`sim`]). The
-//! workflow sits around it: studies ([`study`]), the paper's claims
-//! ([`paper`]), figures ([`report`]) and the command line ([`cli`]).
+//! workflow sits around it: studies ([`study`], the paper's claims among
+//! them in [`study::paper`]) and the files and figures they write
+//! ([`report`]). The command line (`vamp`) is the binary around them.
 //!
 //! ```
 //! let model = vamp::cases::case("inertial-resistor").unwrap()
@@ -17,12 +18,10 @@
 //! ```
 
 pub mod cases;
-pub mod cli;
 pub mod config;
 pub mod control;
 pub mod model;
 pub mod numfmt;
-pub mod paper;
 pub mod provenance;
 pub mod report;
 pub mod sim;

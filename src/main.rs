@@ -1,10 +1,14 @@
+//! `vamp`: the command line over the library (see `vamp --help`).
+
+mod cli;
+
 use clap::Parser;
 use std::io::Write;
 
 fn main() {
-    let cli = vamp::cli::Cli::parse();
-    if let Err(e) = vamp::cli::run(cli) {
-        let code = match e.downcast_ref::<vamp::cli::output::StdoutError>() {
+    let cli = cli::Cli::parse();
+    if let Err(e) = cli::run(cli) {
+        let code = match e.downcast_ref::<cli::output::StdoutError>() {
             // the reader of our output went away: stop quietly, as Unix tools do
             Some(s) if s.is_broken_pipe() => std::process::exit(0),
             // a full or unwritable device behind standard output

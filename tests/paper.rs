@@ -4,13 +4,14 @@
 
 use std::f64::consts::PI;
 use vamp::cases::{case, CASES};
-use vamp::paper::{
-    assess, asymmetry, beam_non_symmetric, case_table, decay_order, frequency_lowered,
-    joint1_non_symmetric, observed_frequency, readme, turning_points, CaseOutcome, CaseScores,
-    Circuit, FirstMode, Mechanism, Turn, ASYMMETRY_THRESHOLD,
-};
+use vamp::report::paper::{case_table, readme};
 use vamp::report::plot::{decimate, format_tick};
 use vamp::sim::{modal_analysis, simulate, Status, TimeSeries};
+use vamp::study::paper::{
+    assess, asymmetry, beam_non_symmetric, decay_order, frequency_lowered, joint1_non_symmetric,
+    observed_frequency, turning_points, CaseOutcome, CaseScores, Circuit, FirstMode, Mechanism,
+    Turn, ASYMMETRY_THRESHOLD,
+};
 
 const DT: f64 = 1e-3;
 
@@ -430,7 +431,7 @@ fn paper_outcomes() -> Vec<CaseOutcome> {
             let model = case(c.name).unwrap();
             let run = simulate(&model).unwrap();
             let modes = modal_analysis(&model).unwrap();
-            vamp::paper::outcome(c, &model, &run, &modes)
+            vamp::study::paper::outcome(c, &model, &run, &modes)
         })
         .collect()
 }
@@ -493,7 +494,8 @@ fn the_inertial_control_verdict_is_explained_by_the_audit() {
 fn vamp_paper_writes_results_figures_and_readme() {
     let out = std::env::temp_dir().join(format!("vamp-paper-test-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
-    vamp::cli::paper::paper(&out).unwrap();
+    let run = vamp::study::paper::run(&()).unwrap();
+    vamp::report::paper::write(&out, &run).unwrap();
     let readme = std::fs::read_to_string(out.join("README.md")).unwrap();
     assert!(readme.contains("figures/overview.png"));
     for c in CASES {

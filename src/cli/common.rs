@@ -2,18 +2,18 @@
 //! journal in the output folder and the running cost kept in timing.json.
 //! Commands open their journal here and nowhere else.
 
-use crate::report::files;
-use crate::study::progress::Progress;
-use crate::study::thresholds::Timing;
-use crate::study::Journal;
 use anyhow::{bail, Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::Path;
+use vamp::report::files;
+use vamp::study::progress::Progress;
+use vamp::study::thresholds::Timing;
+use vamp::study::Journal;
 
 /// A progress bar for `n` evaluations, hidden when `quiet`.
-pub fn progress(n: usize, quiet: bool) -> ProgressBar {
+pub fn progress(n: usize, quiet: bool) -> Bar {
     if quiet {
-        return ProgressBar::hidden();
+        return Bar(ProgressBar::hidden());
     }
     let pb = ProgressBar::new(n as u64);
     pb.set_style(
@@ -22,7 +22,7 @@ pub fn progress(n: usize, quiet: bool) -> ProgressBar {
         )
         .expect("valid template"),
     );
-    pb
+    Bar(pb)
 }
 
 /// Open a study's journal in `out`, refusing to overwrite one without `--resume`.
@@ -57,17 +57,28 @@ pub fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
     Ok(b.build()?)
 }
 
-impl Progress for ProgressBar {
+/// A command's progress bar, which the studies see as their [`Progress`].
+pub struct Bar(pub ProgressBar);
+
+impl std::ops::Deref for Bar {
+    type Target = ProgressBar;
+
+    fn deref(&self) -> &ProgressBar {
+        &self.0
+    }
+}
+
+impl Progress for Bar {
     fn inc(&self, n: u64) {
-        ProgressBar::inc(self, n);
+        self.0.inc(n);
     }
 
     fn inc_length(&self, n: u64) {
-        ProgressBar::inc_length(self, n);
+        self.0.inc_length(n);
     }
 
     fn set_message(&self, message: String) {
-        ProgressBar::set_message(self, message);
+        self.0.set_message(message);
     }
 }
 

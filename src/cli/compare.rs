@@ -2,12 +2,12 @@
 //! run, analysed and ranked.
 
 use super::common::{open_journal, pool, progress};
-use crate::report;
-use crate::study::compare::{self, ranking, Outcome};
-use crate::study::Journal;
 use anyhow::{Context, Result};
 use std::path::Path;
 use std::time::Instant;
+use vamp::report;
+use vamp::study::compare::{self, ranking, Outcome};
+use vamp::study::Journal;
 
 /// Options of `vamp compare` besides the comparison file and the output folder.
 #[derive(Debug, Clone, Default)]

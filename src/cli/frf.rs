@@ -2,16 +2,16 @@
 //! under a harmonic force over a band, beside the linear response.
 
 use super::common::{open_journal, pool, progress};
-use crate::report::files::{csv_writer, finish_csv, write_atomic, write_json};
-use crate::report::optimise::num;
-use crate::report::plot::{colours, write_figure, Figure, Line, Panel, Stroke};
-use crate::study::evaluate::{Evaluator, Record};
-use crate::study::frf::{self, FrfStudy};
 use anyhow::{Context, Result};
 use serde_json::json;
 use std::fmt::Write;
 use std::path::Path;
 use std::time::Instant;
+use vamp::report::files::{csv_writer, finish_csv, write_atomic, write_json};
+use vamp::report::optimise::num;
+use vamp::report::plot::{colours, write_figure, Figure, Line, Panel, Stroke};
+use vamp::study::evaluate::{Evaluator, Record};
+use vamp::study::frf::{self, FrfStudy};
 
 /// Run `vamp frf`.
 pub fn frf(
@@ -23,7 +23,7 @@ pub fn frf(
 ) -> Result<()> {
     let text = std::fs::read_to_string(study)
         .with_context(|| format!("cannot read study file {}", study.display()))?;
-    let fs: FrfStudy = crate::config::from_toml_str(&text)
+    let fs: FrfStudy = vamp::config::from_toml_str(&text)
         .with_context(|| format!("in study file {}", study.display()))?;
     fs.validate()
         .with_context(|| format!("in study file {}", study.display()))?;

@@ -3,18 +3,18 @@
 
 use super::common::{open_journal, pool, progress};
 use super::optimise::{design_json, OptimiseArgs};
-use crate::report::evaluations::write_evaluations;
-use crate::report::plot::{colours, write_figure, Figure, Line, Panel, Stroke};
-use crate::study::evaluate::{Evaluator, Record};
-use crate::study::mixed::relaxed_point;
-use crate::study::pareto::{self, Member, Nsga2, VectorCost};
-use crate::study::spec::{Sense, SCORES};
-use crate::study::StudySpec;
-use crate::Model;
 use anyhow::Result;
 use serde_json::json;
 use std::path::Path;
 use std::time::Instant;
+use vamp::report::evaluations::write_evaluations;
+use vamp::report::plot::{colours, write_figure, Figure, Line, Panel, Stroke};
+use vamp::study::evaluate::{Evaluator, Record};
+use vamp::study::mixed::relaxed_point;
+use vamp::study::pareto::{self, Member, Nsga2, VectorCost};
+use vamp::study::spec::{Sense, SCORES};
+use vamp::study::StudySpec;
+use vamp::Model;
 
 /// The study's designs as NSGA-II sees them: the relaxed encoding of the
 /// mixed space, objectives negated where maximised.
@@ -33,7 +33,7 @@ impl VectorCost for FrontCost<'_> {
 }
 
 /// The objectives of an evaluation in minimised form, and its violation.
-fn minimised(e: &crate::study::Evaluation, senses: &[Sense]) -> (Vec<f64>, f64) {
+fn minimised(e: &vamp::study::Evaluation, senses: &[Sense]) -> (Vec<f64>, f64) {
     let obj: Vec<f64> = e
         .objectives
         .iter()
@@ -72,7 +72,7 @@ pub fn front(spec: &StudySpec, base: &Model, out: &Path, args: &OptimiseArgs) ->
     pb.finish_and_clear();
     let records = ev.records();
     let bev = Evaluator::new(spec, base.clone(), Some(&journal));
-    let baselines = pool.install(|| crate::study::baselines::evaluate(&bev));
+    let baselines = pool.install(|| vamp::study::baselines::evaluate(&bev));
     let wall = start.elapsed().as_secs_f64();
     write_evaluations(&out.join("evaluations.csv"), ev.spec, &records)?;
     // the front over every feasible evaluation
@@ -98,7 +98,7 @@ pub fn front(spec: &StudySpec, base: &Model, out: &Path, args: &OptimiseArgs) ->
     let knee = pareto::knee(&pts).map(|k| front[k]);
     let record_of = |m: &Member| records.iter().find(|r| r.stream == 0 && r.seq == m.seq);
     // pareto.csv: variables and every score
-    let mut w = crate::report::files::csv_writer(out.join("pareto.csv"))?;
+    let mut w = vamp::report::files::csv_writer(out.join("pareto.csv"))?;
     let mut header: Vec<String> = spec.variables.iter().map(|v| v.key.clone()).collect();
     header.extend(
         scores
@@ -134,7 +134,7 @@ pub fn front(spec: &StudySpec, base: &Model, out: &Path, args: &OptimiseArgs) ->
         row.push((Some(i) == knee).to_string());
         w.write_record(&row)?;
     }
-    crate::report::files::finish_csv(w)?;
+    vamp::report::files::finish_csv(w)?;
     // the knee as a model file
     let mut knee_json = serde_json::Value::Null;
     if let Some(k) = knee.and_then(|k| record_of(&all[k])) {
@@ -166,11 +166,11 @@ pub fn front(spec: &StudySpec, base: &Model, out: &Path, args: &OptimiseArgs) ->
         "wall_time_s": wall,
         "threads": pool.current_num_threads(),
     });
-    crate::report::files::write_json(&out.join("pareto.json"), &report, Some(spec.study.seed))?;
+    vamp::report::files::write_json(&out.join("pareto.json"), &report, Some(spec.study.seed))?;
     // the figure: the front, the knee, the baselines
     let fig = front_figure(spec, &scores, &senses, &pts, &all, knee, &baselines);
     write_figure(out, "pareto", &fig)?;
-    let readme = crate::report::optimise::front_readme(&crate::report::optimise::FrontView {
+    let readme = vamp::report::optimise::front_readme(&vamp::report::optimise::FrontView {
         spec,
         ev: &ev,
         scores: &scores,
@@ -191,7 +191,7 @@ pub fn front(spec: &StudySpec, base: &Model, out: &Path, args: &OptimiseArgs) ->
         wall_s: wall,
         threads: pool.current_num_threads(),
     });
-    crate::report::files::write_atomic(out.join("README.md"), readme)?;
+    vamp::report::files::write_atomic(out.join("README.md"), readme)?;
     crate::outln!(
         "{}: {} evaluations, {} designs on the front, hypervolume {hv:.6e}, in {wall:.1} s on {} threads",
         spec.study.name,
@@ -218,7 +218,7 @@ fn front_figure(
     pts: &[Vec<f64>],
     all: &[Member],
     knee: Option<usize>,
-    baselines: &[crate::study::baselines::Baseline],
+    baselines: &[vamp::study::baselines::Baseline],
 ) -> Figure {
     let un = |v: f64, k: usize| if senses[k] == Sense::Maximise { -v } else { v };
     let pairs: Vec<(usize, usize)> = if scores.len() == 2 {

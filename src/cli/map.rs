@@ -2,17 +2,17 @@
 //! simulation and from the linear modal analysis, with heat maps.
 
 use super::common::{open_journal, pool, progress};
-use crate::report::files::{csv_writer, finish_csv, write_atomic, write_json};
-use crate::report::heatmap::{write_heatmaps, Grid, HeatMap};
-use crate::report::optimise::num;
-use crate::study::evaluate::{Evaluator, Record};
-use crate::study::map::{axis_variable, modal_map, simulate_map, Axis};
-use crate::study::spec::{Sense, SCORES};
 use anyhow::{bail, Result};
 use serde_json::json;
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
+use vamp::report::files::{csv_writer, finish_csv, write_atomic, write_json};
+use vamp::report::heatmap::{write_heatmaps, Grid, HeatMap};
+use vamp::report::optimise::num;
+use vamp::study::evaluate::{Evaluator, Record};
+use vamp::study::map::{axis_variable, modal_map, simulate_map, Axis};
+use vamp::study::spec::{Sense, SCORES};
 
 /// Options of `vamp map` besides the study file and the folder.
 #[derive(Debug, Clone)]
@@ -47,12 +47,12 @@ fn drawn(a: &Axis) -> (Vec<f64>, String) {
 
 /// Run `vamp map`.
 pub fn map(study: &Path, out: &Path, args: &MapArgs) -> Result<()> {
-    let (spec, mut base) = crate::study::load(study)?;
+    let (spec, mut base) = vamp::study::load(study)?;
     if args.points < 2 || args.points > 201 {
         bail!("--points = {}: give 2 to 201 points per axis", args.points);
     }
     if let Some(at) = &args.at {
-        base = crate::study::best::read_best(at)?;
+        base = vamp::study::best::read_best(at)?;
     }
     let ix = axis_variable(&spec.variables, &args.x).map_err(anyhow::Error::msg)?;
     let iy = axis_variable(&spec.variables, &args.y).map_err(anyhow::Error::msg)?;
@@ -190,7 +190,7 @@ pub fn map(study: &Path, out: &Path, args: &MapArgs) -> Result<()> {
     let marker: Vec<(f64, f64, String)> = best
         .map(|(i, j, _)| vec![(xs[i], ys[j], "best feasible grid point".to_string())])
         .unwrap_or_default();
-    let bound = |c: &crate::study::spec::Constraint| -> Option<(Grid, f64, String)> {
+    let bound = |c: &vamp::study::spec::Constraint| -> Option<(Grid, f64, String)> {
         let level = c.max.or(c.min)?;
         Some((
             grid(&c.score),

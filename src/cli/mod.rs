@@ -12,12 +12,12 @@ pub mod paper;
 pub mod sensitivity;
 pub mod thresholds;
 
-use crate::cases::{case, CASES};
-use crate::config::{ConfigError, Model};
-use crate::report::files;
-use anyhow::{Context, Result};
+use anyhow::Result;
 use clap::{Args, Parser, Subcommand};
 use std::path::{Path, PathBuf};
+use vamp::cases::{case, CASES};
+use vamp::config::Model;
+use vamp::report::files;
 
 /// vamp: a beam damped by a DC generator through a near-singular dyad.
 #[derive(Debug, Parser)]
@@ -227,24 +227,13 @@ impl ModelArgs {
             None => Model::default(),
         };
         let model = match &self.config {
-            Some(path) => overlay_file(&base, path)?,
+            Some(path) => vamp::study::spec::overlay_file(&base, path)?,
             None => base,
         };
         let model = model.with_overrides(&self.sets)?;
         model.validate()?;
         Ok(model)
     }
-}
-
-/// Apply a model file's keys on top of `base`.
-pub fn overlay_file(base: &Model, path: &Path) -> Result<Model> {
-    let text = std::fs::read_to_string(path)
-        .with_context(|| format!("cannot read model file {}", path.display()))?;
-    let file: toml::Table = text
-        .parse()
-        .map_err(|e: toml::de::Error| ConfigError::Parse(format!("{}: {e}", path.display())))?;
-    base.overlay(file)
-        .with_context(|| format!("in model file {}", path.display()))
 }
 
 impl Command {
@@ -276,17 +265,17 @@ pub fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Simulate { model, out } => {
             let m = model.load()?;
-            let run = crate::sim::simulate(&m)?;
-            output::write_run(&out, &m, &run)?;
+            let run = vamp::sim::simulate(&m)?;
+            vamp::report::run::write_run(&out, &m, &run)?;
             let s = &run.summary;
             eprintln!(
                 "{}: status {}{}, decay rate {} 1/s (energy), {} 1/s (envelope), settling {} s, {} steps in {:.1} ms",
                 out.display(),
                 serde_json::to_string(&s.status)?.trim_matches('"'),
                 s.limit_time.map(|t| format!(" at t = {t:.4} s")).unwrap_or_default(),
-                output::opt(s.decay_rate_energy),
-                output::opt(s.decay_rate_envelope),
-                output::opt(s.settling_time),
+                vamp::report::run::opt(s.decay_rate_energy),
+                vamp::report::run::opt(s.decay_rate_envelope),
+                vamp::report::run::opt(s.settling_time),
                 s.steps,
                 s.wall_time_s * 1e3
             );
@@ -294,13 +283,13 @@ pub fn run(cli: Cli) -> Result<()> {
         }
         Command::Modes { model, json } => {
             let m = model.load()?;
-            let rep = crate::sim::modal_analysis(&m)?;
+            let rep = vamp::sim::modal_analysis(&m)?;
             if json {
                 let rep =
-                    crate::provenance::Provenance::now(None).stamp(serde_json::to_value(&rep)?);
+                    vamp::provenance::Provenance::now(None).stamp(serde_json::to_value(&rep)?);
                 crate::outln!("{}", serde_json::to_string_pretty(&rep)?);
             } else {
-                output::say(&output::modes_table(&rep))?;
+                output::say(&vamp::report::run::modes_table(&rep))?;
             }
             Ok(())
         }

@@ -2,17 +2,17 @@
 //! the evaluations, the best design and its figures.
 
 use super::common::{open_journal, pool, progress};
-use crate::report::evaluations::write_evaluations;
-use crate::report::plot::{write_figure, Figure, Line, Panel};
-use crate::sim::simulate;
-use crate::study::evaluate::{Evaluator, Record};
-use crate::study::spec::{Sense, SCORES};
-use crate::study::{optimise, StudySpec};
 use anyhow::{bail, Result};
 use serde_json::json;
 use std::path::Path;
 use std::sync::Mutex;
 use std::time::Instant;
+use vamp::report::evaluations::write_evaluations;
+use vamp::report::plot::{write_figure, Figure, Line, Panel};
+use vamp::sim::simulate;
+use vamp::study::evaluate::{Evaluator, Record};
+use vamp::study::spec::{Sense, SCORES};
+use vamp::study::{optimise, StudySpec};
 
 /// Options of `vamp optimise` besides the study file.
 #[derive(Debug, Clone, Default)]
@@ -26,7 +26,7 @@ pub struct OptimiseArgs {
 
 /// Run `vamp optimise`.
 pub fn optimise(study: &Path, out: &Path, args: &OptimiseArgs) -> Result<()> {
-    let (mut spec, base) = crate::study::load(study)?;
+    let (mut spec, base) = vamp::study::load(study)?;
     if let Some(b) = args.budget {
         if b == 0 {
             bail!("--budget = 0: give at least 1 evaluation");
@@ -71,12 +71,12 @@ pub fn optimise(study: &Path, out: &Path, args: &OptimiseArgs) -> Result<()> {
     let bev = Evaluator::new(&spec, base.clone(), Some(&journal)).with_observer(|_: &Record| {
         bpb.inc(1);
     });
-    let baselines = pool.install(|| crate::study::baselines::evaluate(&bev));
+    let baselines = pool.install(|| vamp::study::baselines::evaluate(&bev));
     bpb.finish_and_clear();
     let wall = start.elapsed().as_secs_f64();
     write_evaluations(&out.join("evaluations.csv"), ev.spec, &records)?;
     let best = optimise::best(&records);
-    let verdict = crate::study::baselines::verdict(
+    let verdict = vamp::study::baselines::verdict(
         best.map(|b| &b.eval),
         &baselines,
         sense,
@@ -100,7 +100,7 @@ pub fn optimise(study: &Path, out: &Path, args: &OptimiseArgs) -> Result<()> {
             .map(|(c, cs)| {
                 let lo = cs.first_stream;
                 let hi = if m.strategy == "per-combination" {
-                    lo + crate::study::mixed::STREAMS
+                    lo + vamp::study::mixed::STREAMS
                 } else {
                     usize::MAX
                 };
@@ -115,7 +115,7 @@ pub fn optimise(study: &Path, out: &Path, args: &OptimiseArgs) -> Result<()> {
             .collect::<Vec<_>>()
     });
     let base_run = simulate(&base)?;
-    let base_score = crate::study::evaluate::score_of(&base_run.summary, &spec.objective.score);
+    let base_score = vamp::study::evaluate::score_of(&base_run.summary, &spec.objective.score);
     let mut report = json!({
         "verdict": verdict,
         "study": spec,
@@ -169,7 +169,7 @@ pub fn optimise(study: &Path, out: &Path, args: &OptimiseArgs) -> Result<()> {
         best_run = Some(run);
     }
     write_figure(out, "convergence", &convergence(&spec, &records))?;
-    crate::report::files::write_json(&out.join("best.json"), &report, Some(spec.study.seed))?;
+    vamp::report::files::write_json(&out.join("best.json"), &report, Some(spec.study.seed))?;
     let stats = json!({
         "wall_time_s": wall,
         "search_wall_time_s": search_wall,
@@ -179,8 +179,8 @@ pub fn optimise(study: &Path, out: &Path, args: &OptimiseArgs) -> Result<()> {
         "simulations_run": simulations,
         "evaluations_per_s": (records.len() - reused) as f64 / search_wall,
     });
-    crate::report::files::write_json(&out.join("run.json"), &stats, Some(spec.study.seed))?;
-    let readme = crate::report::optimise::readme(&crate::report::optimise::OptimiseView {
+    vamp::report::files::write_json(&out.join("run.json"), &stats, Some(spec.study.seed))?;
+    let readme = vamp::report::optimise::readme(&vamp::report::optimise::OptimiseView {
         study_file: study,
         out,
         ev: &ev,
@@ -197,7 +197,7 @@ pub fn optimise(study: &Path, out: &Path, args: &OptimiseArgs) -> Result<()> {
         wall_s: wall,
         threads: pool.current_num_threads(),
     });
-    crate::report::files::write_atomic(out.join("README.md"), readme)?;
+    vamp::report::files::write_atomic(out.join("README.md"), readme)?;
     let unit = SCORES
         .iter()
         .find(|(n, _)| *n == spec.objective.score)
@@ -219,7 +219,7 @@ pub fn optimise(study: &Path, out: &Path, args: &OptimiseArgs) -> Result<()> {
         Some(b) => {
             let p = Evaluator::point_of(&b.eval);
             let vars: Vec<String> = (0..spec.variables.len())
-                .filter(|&i| p.levels[i] != crate::study::space::Level::Inactive)
+                .filter(|&i| p.levels[i] != vamp::study::space::Level::Inactive)
                 .map(|i| format!("{} = {}", spec.variables[i].key, ev.space.describe(i, &p)))
                 .collect();
             crate::outln!(
@@ -242,7 +242,7 @@ pub fn optimise(study: &Path, out: &Path, args: &OptimiseArgs) -> Result<()> {
 
 /// A reach-margin constraint on a study that can choose the gear: say that
 /// the gear meets it trivially (it has no reach limit).
-pub fn gear_margin_note(spec: &StudySpec, base: &crate::Model) {
+pub fn gear_margin_note(spec: &StudySpec, base: &vamp::Model) {
     let gear_possible = base.is_gear()
         || spec.variables.iter().any(|v| {
             v.key == "mechanism.kind" && v.options().iter().any(|c| c.as_str() == Some("gear"))
@@ -261,8 +261,8 @@ pub fn gear_margin_note(spec: &StudySpec, base: &crate::Model) {
 
 /// A design as a model file that `vamp simulate --config` reruns, with a
 /// comment saying what it is.
-pub fn write_design(path: &Path, what: &str, model: &crate::Model) -> Result<()> {
-    crate::report::files::write_atomic(
+pub fn write_design(path: &Path, what: &str, model: &vamp::Model) -> Result<()> {
+    vamp::report::files::write_atomic(
         path,
         format!(
             "# {what} (vamp optimise); rerun with\n# vamp simulate --config {}\n{}",
@@ -273,24 +273,24 @@ pub fn write_design(path: &Path, what: &str, model: &crate::Model) -> Result<()>
 }
 
 /// A design's variables as JSON: numbers, choices as their values, inactive ones left out.
-pub fn design_json(ev: &Evaluator<'_>, e: &crate::study::Evaluation) -> serde_json::Value {
+pub fn design_json(ev: &Evaluator<'_>, e: &vamp::study::Evaluation) -> serde_json::Value {
     let p = Evaluator::point_of(e);
     let mut m = serde_json::Map::new();
     for (i, v) in ev.space.variables.iter().enumerate() {
         match p.levels[i] {
-            crate::study::space::Level::Number if v.integer => {
+            vamp::study::space::Level::Number if v.integer => {
                 m.insert(v.key.clone(), json!(p.values[i].round() as i64));
             }
-            crate::study::space::Level::Number => {
+            vamp::study::space::Level::Number => {
                 m.insert(v.key.clone(), json!(p.values[i]));
             }
-            crate::study::space::Level::Choice(k) => {
+            vamp::study::space::Level::Choice(k) => {
                 m.insert(
                     v.key.clone(),
                     serde_json::to_value(&v.options()[k]).unwrap_or(serde_json::Value::Null),
                 );
             }
-            crate::study::space::Level::Inactive => {}
+            vamp::study::space::Level::Inactive => {}
         }
     }
     serde_json::Value::Object(m)
@@ -320,7 +320,7 @@ fn convergence(spec: &StudySpec, records: &[Record]) -> Figure {
         .find(|(n, _)| *n == spec.objective.score)
         .map_or("", |(_, u)| u);
     let label = format!("{} ({unit})", spec.objective.score);
-    use crate::report::plot::{colours as palette, Stroke};
+    use vamp::report::plot::{colours as palette, Stroke};
     Figure::column(
         &format!("{}: convergence", spec.study.name),
         vec![Panel::new(
@@ -337,9 +337,9 @@ fn convergence(spec: &StudySpec, records: &[Record]) -> Figure {
 }
 
 /// The best design's response beside the base design's.
-fn comparison(base: &crate::Run, best: &crate::Run) -> Figure {
-    use crate::report::plot::colours as palette;
-    let two = |f: fn(&crate::sim::TimeSeries) -> &Vec<f64>| {
+fn comparison(base: &vamp::Run, best: &vamp::Run) -> Figure {
+    use vamp::report::plot::colours as palette;
+    let two = |f: fn(&vamp::sim::TimeSeries) -> &Vec<f64>| {
         vec![
             Line::new(
                 Some("base design"),

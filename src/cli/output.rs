@@ -1,12 +1,7 @@
-//! Writing results for people and for other tools: the time-series CSV, the
-//! summary JSON and the modal table.
+//! Standard output of the command line: lines for people, and a clear
+//! error when the reader has gone or the device is full.
 
-use crate::config::Model;
-use crate::sim::{ModalReport, Run, TimeSeries};
-use anyhow::{Context, Result};
-use std::fmt::Write as _;
 use std::io::Write as _;
-use std::path::Path;
 
 /// Standard output could not be written (a closed pipe, a full device).
 #[derive(Debug, thiserror::Error)]
@@ -36,104 +31,4 @@ macro_rules! outln {
     ($($arg:tt)*) => {
         $crate::cli::output::say(&format!("{}\n", format_args!($($arg)*)))?
     };
-}
-
-/// Write `timeseries.csv`, `summary.json` and the `model.toml` that produced
-/// them, each atomically; nothing else in `dir` is touched. `summary.json`
-/// carries the provenance and names the time series' units
-/// (`"timeseries": {"file": ..., "units": {column: unit}}`).
-pub fn write_run(dir: &Path, model: &Model, run: &Run) -> Result<()> {
-    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    write_series(&dir.join("timeseries.csv"), &run.series)?;
-    let mut summary = serde_json::to_value(&run.summary)?;
-    let units: serde_json::Map<String, serde_json::Value> = SERIES_UNITS
-        .iter()
-        .map(|(c, u)| (c.to_string(), serde_json::Value::from(*u)))
-        .collect();
-    summary["timeseries"] = serde_json::json!({ "file": "timeseries.csv", "units": units });
-    crate::report::files::write_json(&dir.join("summary.json"), &summary, None)?;
-    crate::report::files::write_atomic(dir.join("model.toml"), model.to_toml_string())?;
-    Ok(())
-}
-
-/// Write a time series as CSV with the header of `TimeSeries::HEADER`.
-pub fn write_series(path: &Path, s: &TimeSeries) -> Result<()> {
-    let mut w = crate::report::files::AtomicFile::create(path)?;
-    writeln!(w, "{}", TimeSeries::HEADER.join(","))?;
-    let mut line = String::with_capacity(160);
-    for k in 0..s.len() {
-        line.clear();
-        for (i, v) in s.row(k).iter().enumerate() {
-            if i > 0 {
-                line.push(',');
-            }
-            crate::numfmt::push_exp(&mut line, *v);
-        }
-        writeln!(w, "{line}")?;
-    }
-    w.commit()
-}
-
-/// The unit of each column of `timeseries.csv` (SI), in header order.
-pub const SERIES_UNITS: [(&str, &str); 8] = [
-    ("t", "s"),
-    ("w_attach", "m"),
-    ("phi1", "rad"),
-    ("phi2", "rad"),
-    ("current", "A"),
-    ("l2", "m"),
-    ("beam_energy", "J"),
-    ("reach_margin", "m"),
-];
-
-/// A number or "n/a".
-pub fn opt(v: Option<f64>) -> String {
-    v.map(|x| format!("{x:.4}")).unwrap_or_else(|| "n/a".into())
-}
-
-/// The modal analysis as a readable table.
-pub fn modes_table(r: &ModalReport) -> String {
-    let mut s = String::new();
-    let rows = r.bare_beam.len().max(r.undamped.len()).max(r.damped.len());
-    let _ = writeln!(
-        s,
-        "{:>4}  {:>14}  {:>18}  {:>16}  {:>18}  {:>13}",
-        "mode",
-        "bare beam Hz",
-        "coupled undamped Hz",
-        "coupled damped Hz",
-        "damped freq Hz",
-        "damping ratio"
-    );
-    for k in 0..rows {
-        let f = |v: Option<f64>| v.map(|x| format!("{x:.4}")).unwrap_or_default();
-        let d = r.damped.get(k);
-        let _ = writeln!(
-            s,
-            "{:>4}  {:>14}  {:>18}  {:>16}  {:>18}  {:>13}",
-            k + 1,
-            f(r.bare_beam.get(k).map(|m| m.freq_hz)),
-            f(r.undamped.get(k).map(|m| m.freq_hz)),
-            f(d.map(|m| m.freq_hz)),
-            f(d.map(|m| m.damped_freq_hz)),
-            d.map(|m| format!("{:.5}", m.damping_ratio))
-                .unwrap_or_default(),
-        );
-    }
-    let poles: Vec<String> = r.real_poles.iter().map(|p| format!("{p:.4}")).collect();
-    let _ = writeln!(
-        s,
-        "real poles (1/s): {}",
-        if poles.is_empty() {
-            "none".into()
-        } else {
-            poles.join(", ")
-        }
-    );
-    let _ = writeln!(
-        s,
-        "at rest: d phi1/d w_a = {:.4} rad/m, d phi2/d w_a = {:.4} rad/m, dyad added mass {:.4} kg",
-        r.dphi1_dw, r.dphi2_dw, r.added_mass_kg
-    );
-    s
 }

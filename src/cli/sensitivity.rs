@@ -3,11 +3,11 @@
 //! README over every method run into the folder.
 
 use super::common::{open_journal, pool, progress};
-use crate::report;
-use crate::study::sensitivity::run as sensitivity;
 use anyhow::Result;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+use vamp::report;
+use vamp::study::sensitivity::run as sensitivity;
 
 /// Options of `vamp sensitivity` besides the study file and the folder.
 #[derive(Debug, Clone, Default)]
@@ -23,7 +23,7 @@ pub struct SensitivityArgs {
 
 /// Run `vamp sensitivity`.
 pub fn sensitivity(study: &Path, out: &Path, args: &SensitivityArgs) -> Result<()> {
-    let (spec, study_base) = crate::study::load(study)?;
+    let (spec, study_base) = vamp::study::load(study)?;
     let plan = sensitivity::plan(
         spec,
         study_base,

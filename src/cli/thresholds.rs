@@ -4,10 +4,10 @@
 //! paper's thresholds and claims come out).
 
 use super::common::{open_journal, open_named_journal, pool, progress, update_timing};
-use crate::report;
-use crate::study::{calibrate as cal, thresholds as th};
 use anyhow::Result;
 use std::path::Path;
+use vamp::report;
+use vamp::study::{calibrate as cal, thresholds as th};
 
 /// Options of `vamp thresholds` and `vamp calibrate` besides the study file.
 #[derive(Debug, Clone, Default)]

@@ -7,6 +7,7 @@ pub mod modal;
 pub mod reduce;
 pub mod run;
 pub mod scores;
+pub mod signal;
 pub mod system;
 
 pub use modal::{modal_analysis, ModalReport};

@@ -99,26 +99,7 @@ pub struct Record {
 
 /// Value of a named score of a run summary.
 pub fn score_of(s: &Summary, name: &str) -> Option<f64> {
-    match name {
-        "decay_rate_energy" => s.decay_rate_energy,
-        "decay_rate_envelope" => s.decay_rate_envelope,
-        "settling_time" => s.settling_time,
-        // the gear has no reach limit: no margin (infinite, written as null)
-        "min_reach_margin" => s.min_reach_margin.is_finite().then_some(s.min_reach_margin),
-        "final_l2" => Some(s.final_l2),
-        "peak_current_a" => Some(s.peak_current_a),
-        "rms_current_a" => Some(s.rms_current_a),
-        "peak_generator_power_w" => Some(s.peak_generator_power_w),
-        "peak_joint_speed_rad_s" => Some(s.peak_joint_speed_rad_s),
-        "actuator_work_j" => Some(s.actuator_work_j),
-        "peak_actuator_power_w" => Some(s.peak_actuator_power_w),
-        "friction_loss_j" => Some(s.friction_loss_j),
-        "excitation_work_j" => Some(s.excitation_work_j),
-        "steady_amplitude_m" => Some(s.steady_amplitude_m),
-        "l2_travel_m" => Some(s.l2_travel_m),
-        "energy_audit_residual" => Some(s.energy_audit_residual),
-        _ => None,
-    }
+    super::score::value(s, name)
 }
 
 /// One evaluation that several requests of the same model wait for.

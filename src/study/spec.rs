@@ -372,24 +372,7 @@ pub struct StudySpec {
 }
 
 /// Scores a study can optimise or constrain, with their units.
-pub const SCORES: [(&str, &str); 16] = [
-    ("decay_rate_energy", "1/s"),
-    ("decay_rate_envelope", "1/s"),
-    ("settling_time", "s"),
-    ("min_reach_margin", "m"),
-    ("final_l2", "m"),
-    ("peak_current_a", "A"),
-    ("rms_current_a", "A"),
-    ("peak_generator_power_w", "W"),
-    ("peak_joint_speed_rad_s", "rad/s"),
-    ("actuator_work_j", "J"),
-    ("peak_actuator_power_w", "W"),
-    ("friction_loss_j", "J"),
-    ("excitation_work_j", "J"),
-    ("steady_amplitude_m", "m"),
-    ("l2_travel_m", "m"),
-    ("energy_audit_residual", "1"),
-];
+pub const SCORES: [(&str, &str); 16] = super::score::NAMES_AND_UNITS;
 
 fn bad(key: &str, value: impl std::fmt::Display, allowed: impl Into<String>) -> ConfigError {
     ConfigError::OutOfRange {
@@ -574,7 +557,7 @@ impl StudySpec {
             None => Model::default(),
         };
         if let Some(file) = &self.base.model {
-            model = crate::cli::overlay_file(&model, &dir.join(file))?;
+            model = overlay_file(&model, &dir.join(file))?;
         }
         let model = model.with_overrides(&self.base.set)?;
         model.validate()?;
@@ -666,4 +649,16 @@ pub fn load(path: &Path) -> anyhow::Result<(StudySpec, Model)> {
         .base_model(dir)
         .with_context(|| format!("in study file {}", path.display()))?;
     Ok((spec, base))
+}
+
+/// Apply a model file's keys on top of `base`.
+pub fn overlay_file(base: &Model, path: &Path) -> anyhow::Result<Model> {
+    use anyhow::Context as _;
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("cannot read model file {}", path.display()))?;
+    let file: toml::Table = text
+        .parse()
+        .map_err(|e: toml::de::Error| ConfigError::Parse(format!("{}: {e}", path.display())))?;
+    base.overlay(file)
+        .with_context(|| format!("in model file {}", path.display()))
 }

@@ -7,11 +7,11 @@ use super::outer::{MechanismFit, OuterEval, OuterRecord};
 use super::spec::{CalibrationStudy, INVALID_COST, TIMED_OUT};
 use crate::cases::{case, Case, CASES};
 use crate::config::Model;
-use crate::paper::{self, CaseOutcome};
 use crate::sim::{modal_analysis, simulate};
 use crate::study::evaluate::Evaluator;
 use crate::study::journal::{hash, Journal};
 use crate::study::optimise::UnitCost;
+use crate::study::paper::{self, CaseOutcome};
 use crate::study::spec::StudySpec;
 use crate::study::thresholds::{
     distance_to_optimal, inner_spec, tune, Pick, Picked, Point, THRESHOLD_KEY,
@@ -230,7 +230,7 @@ impl<'a> Calibrator<'a> {
                 m.validate().map_err(|e| e.to_string())?;
                 let run = simulate(&m).map_err(|e| format!("{}: {e}", c.name))?;
                 let modes = modal_analysis(&m).map_err(|e| format!("{}: {e}", c.name))?;
-                Ok(crate::paper::outcome(c, &m, &run, &modes))
+                Ok(crate::study::paper::outcome(c, &m, &run, &modes))
             })
             .collect()
     }
@@ -287,7 +287,7 @@ impl<'a> Calibrator<'a> {
                 at_paper: t.value_at(m.paper).flatten(),
                 uncontrolled: paper::find(
                     &outcomes,
-                    crate::paper::classify(model).0,
+                    crate::study::paper::classify(model).0,
                     paper::Circuit::Resistor,
                 )
                 .and_then(|c| c.scores.decay_rate_energy),

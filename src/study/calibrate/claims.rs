@@ -2,7 +2,7 @@
 //! from holding, the control-gain checks, and the mismatch that sums them.
 
 use super::spec::Matching;
-use crate::paper::{self, CaseOutcome, Claim, Mechanism, ASYMMETRY_THRESHOLD};
+use crate::study::paper::{self, CaseOutcome, Claim, ClaimId, Mechanism, ASYMMETRY_THRESHOLD};
 use serde::{Deserialize, Serialize};
 
 /// One claim at one set of assumptions.
@@ -34,13 +34,8 @@ pub fn shortfall(id: &str, cases: &[CaseOutcome]) -> f64 {
         }
         .map(|x| x.offset.abs())
     };
-    match id {
-        "decay-order-inertia-free" | "decay-order-inertial" => {
-            let mech = if id.ends_with("inertial") {
-                Mechanism::Inertial
-            } else {
-                Mechanism::InertiaFree
-            };
+    match ClaimId::parse(id) {
+        Some(ClaimId::DecayOrder(mech)) => {
             let rate = |c| paper::find(cases, mech, c).and_then(|x| x.scores.decay_rate_energy);
             match (
                 rate(paper::Circuit::Open),
@@ -54,11 +49,11 @@ pub fn shortfall(id: &str, cases: &[CaseOutcome]) -> f64 {
                 _ => 1.0,
             }
         }
-        "joint1-non-symmetric" => cases
+        Some(ClaimId::Joint1NonSymmetric) => cases
             .iter()
             .map(|c| off(c, false).map_or(1.0, |o| relu(a - o) / a))
             .sum(),
-        "inertial-beam-non-symmetric" => cases
+        Some(ClaimId::InertialBeamNonSymmetric) => cases
             .iter()
             .map(|c| match (c.mechanism, off(c, true)) {
                 (_, None) => 1.0,
@@ -66,7 +61,7 @@ pub fn shortfall(id: &str, cases: &[CaseOutcome]) -> f64 {
                 (Mechanism::InertiaFree, Some(o)) => relu(o - a) / a,
             })
             .sum(),
-        _ => 1.0,
+        Some(ClaimId::InertialLowersFrequency) | None => 1.0,
     }
 }
 
@@ -114,7 +109,7 @@ pub fn claim_checks(cases: &[CaseOutcome], gain: f64) -> Vec<ClaimCheck> {
                 _ => (false, 1.0, "a decay rate is missing".to_string()),
             };
             out.push(ClaimCheck {
-                id: format!("control-gain-{}", mech.label()),
+                id: control_gain_id(mech),
                 holds,
                 shortfall: if holds { 0.0 } else { short.max(1e-3) },
                 evidence,
@@ -142,17 +137,20 @@ pub fn reproduces(distances: &[f64], claims: &[ClaimCheck], m: &Matching) -> boo
     distances.iter().all(|d| *d <= m.tolerance) && claims.iter().all(|c| c.holds)
 }
 
-/// The ids of the checks of [`claim_checks`], in its order.
+/// The id of a mechanism's control-gain check.
+pub fn control_gain_id(mech: Mechanism) -> String {
+    format!("{CONTROL_GAIN}{}", mech.label())
+}
+
+/// What the id of every control-gain check starts with.
+pub const CONTROL_GAIN: &str = "control-gain-";
+
+/// The ids of the checks of [`claim_checks`], in its order: the paper's
+/// claims, then the control-gain checks.
 pub fn claim_ids() -> Vec<String> {
-    [
-        "decay-order-inertia-free",
-        "decay-order-inertial",
-        "inertial-lowers-frequency",
-        "joint1-non-symmetric",
-        "inertial-beam-non-symmetric",
-        "control-gain-inertia-free",
-        "control-gain-inertial",
-    ]
-    .map(String::from)
-    .to_vec()
+    ClaimId::ALL
+        .iter()
+        .map(|c| c.as_str().to_string())
+        .chain([Mechanism::InertiaFree, Mechanism::Inertial].map(control_gain_id))
+        .collect()
 }

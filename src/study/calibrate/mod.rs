@@ -13,12 +13,12 @@
 //!   rate; the paper's threshold is itself evaluated, so `d_i = 0` exactly
 //!   when it is near-optimal). The tuning's resolution is its coarse grid
 //!   plus the bracketing search's points.
-//! - for each claim `j` of [`crate::paper::assess`] (run on the six cases,
+//! - for each claim `j` of [`crate::study::paper::assess`] (run on the six cases,
 //!   the control cases at the paper's thresholds), a shortfall `s_j >= 0`,
 //!   0 when the claim holds: for a decay order open < resistor < control,
 //!   the violated gaps relative to the resistor's rate; for an asymmetry
 //!   claim, each run's distance from the side of
-//!   [`crate::paper::ASYMMETRY_THRESHOLD`] the claim needs, over the
+//!   [`crate::study::paper::ASYMMETRY_THRESHOLD`] the claim needs, over the
 //!   threshold; 1 for a frequency claim that fails or a run that could not
 //!   be measured; at least 0.001 for any claim that does not hold.
 //!

@@ -1,6 +1,7 @@
 //! What a calibration found: the best set, the slices through it, the
 //! criteria each evaluation met, and the report that gathers them.
 
+use super::claims::CONTROL_GAIN;
 use super::outer::{OuterEval, OuterRecord};
 use super::spec::{CalibrationStudy, Matching};
 use crate::study::thresholds::Point;
@@ -67,7 +68,7 @@ pub fn criteria_met(evals: &[&OuterEval], m: &Matching) -> Vec<(String, usize)> 
                 e.mechanisms.iter().all(|x| x.distance <= m.tolerance)
                     && e.claims
                         .iter()
-                        .filter(|c| !c.id.starts_with("control-gain-"))
+                        .filter(|c| !c.id.starts_with(CONTROL_GAIN))
                         .all(|c| c.holds)
             })
             .count();

@@ -1,9 +1,12 @@
 //! The figures of the paper reproduction: one per paper figure (Figs. 7-15)
 //! and an overview of the three circuits of each mechanism.
 
-use super::plot::{colours, write_figure, Corner, Figure, Line, Panel, PlotError, Stroke, YScale};
-use super::shape::BeamShape;
-use crate::paper::{find, CaseOutcome, Circuit, FigureEntry, Mechanism};
+use super::FigureEntry;
+use crate::report::plot::{
+    colours, write_figure, Corner, Figure, Line, Panel, PlotError, Stroke, YScale,
+};
+use crate::report::shape::BeamShape;
+use crate::study::paper::{find, CaseOutcome, Circuit, Mechanism};
 use std::path::Path;
 
 const T_LABEL: &str = "time t (s)";
