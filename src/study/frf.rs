@@ -10,9 +10,10 @@
 use super::evaluate::{Evaluation, Evaluator};
 use super::space::Point;
 use super::spec::{Base, Objective, Robust, StudyInfo, StudySpec, Variable};
-use crate::config::ConfigError;
+use crate::config::{bad, ConfigError, Model};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+use std::path::Path;
 
 /// `[frf]`: the band, the force and the run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -54,14 +55,6 @@ pub struct FrfStudy {
     #[serde(default)]
     pub base: Base,
     pub frf: FrfSettings,
-}
-
-fn bad(key: &str, value: impl std::fmt::Display, allowed: impl Into<String>) -> ConfigError {
-    ConfigError::OutOfRange {
-        key: key.into(),
-        value: value.to_string(),
-        allowed: allowed.into(),
-    }
 }
 
 impl FrfStudy {
@@ -181,4 +174,22 @@ pub fn run(ev: &Evaluator<'_>, freqs: &[f64]) -> Vec<FrfPoint> {
             }
         })
         .collect()
+}
+
+/// Read and check a frequency-response study file: the study, the study an
+/// evaluator runs, and its base design.
+pub fn load(study: &Path) -> anyhow::Result<(FrfStudy, StudySpec, Model)> {
+    use anyhow::Context as _;
+    let text = std::fs::read_to_string(study)
+        .with_context(|| format!("cannot read study file {}", study.display()))?;
+    let fs: FrfStudy = crate::config::from_toml_str(&text)
+        .with_context(|| format!("in study file {}", study.display()))?;
+    fs.validate()
+        .with_context(|| format!("in study file {}", study.display()))?;
+    let spec = fs.as_spec();
+    let dir = study.parent().unwrap_or(Path::new("."));
+    let base = spec
+        .base_model(dir)
+        .with_context(|| format!("in study file {}", study.display()))?;
+    Ok((fs, spec, base))
 }

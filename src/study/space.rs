@@ -15,7 +15,7 @@
 //! journaled once.
 
 use super::spec::Variable;
-use crate::config::{ConfigError, Model};
+use crate::config::{bad, ConfigError, Model};
 use serde::{Deserialize, Serialize};
 
 /// The word in `choices` that stands for the numeric range `[min, max]`.
@@ -70,14 +70,6 @@ pub struct Space {
     pub variables: Vec<Variable>,
     /// Per variable: the index of the variable and the option its `when` needs.
     conditions: Vec<Option<(usize, usize)>>,
-}
-
-fn bad(key: &str, value: impl std::fmt::Display, allowed: impl Into<String>) -> ConfigError {
-    ConfigError::OutOfRange {
-        key: key.to_string(),
-        value: value.to_string(),
-        allowed: allowed.into(),
-    }
 }
 
 /// A TOML value as text for `--set` (strings bare, as `parse_value` reads them).

@@ -5,7 +5,7 @@
 //! their full path, and every value is checked with the key named.
 
 use crate::cases;
-use crate::config::{ConfigError, Model};
+use crate::config::{bad, ConfigError, Model};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -373,14 +373,6 @@ pub struct StudySpec {
 
 /// Scores a study can optimise or constrain, with their units.
 pub const SCORES: [(&str, &str); 16] = super::score::NAMES_AND_UNITS;
-
-fn bad(key: &str, value: impl std::fmt::Display, allowed: impl Into<String>) -> ConfigError {
-    ConfigError::OutOfRange {
-        key: key.to_string(),
-        value: value.to_string(),
-        allowed: allowed.into(),
-    }
-}
 
 fn check_score(key: &str, name: &str) -> Result<(), ConfigError> {
     if SCORES.iter().any(|(s, _)| *s == name) {

@@ -3,10 +3,10 @@
 //! costs of a set without a result.
 
 use crate::cases::CASES;
-use crate::config::{ConfigError, Model};
+use crate::config::{bad, ConfigError, Model};
 use crate::study::spec::{Base, EvaluationSettings, Optimiser, StudyInfo, Variable};
 use crate::study::thresholds::{
-    bad, check_key, mechanism_models, parse_toml, MechanismEntry, Tuning, THRESHOLD_KEY,
+    check_key, mechanism_models, parse_toml, MechanismEntry, Tuning, THRESHOLD_KEY,
 };
 use serde::{Deserialize, Serialize};
 use std::path::Path;

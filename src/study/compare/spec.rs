@@ -1,7 +1,7 @@
 //! The comparison file of `vamp compare`: the variants, the base design and
 //! the optional re-optimisation each variant becomes a study of.
 
-use crate::config::{ConfigError, Model};
+use crate::config::{bad, ConfigError, Model};
 use crate::study::spec::{
     Base, Constraint, EvaluationSettings, Objective, Optimiser, StudyInfo, StudySpec, Variable,
 };
@@ -86,14 +86,6 @@ struct StudyParts {
 
 /// Folder names the command writes beside the variants' folders.
 pub const RESERVED: [&str; 1] = ["figures"];
-
-fn bad(key: &str, value: impl std::fmt::Display, allowed: impl Into<String>) -> ConfigError {
-    ConfigError::OutOfRange {
-        key: key.to_string(),
-        value: value.to_string(),
-        allowed: allowed.into(),
-    }
-}
 
 impl ComparisonSpec {
     /// Parse a comparison from TOML text.

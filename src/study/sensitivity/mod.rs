@@ -39,7 +39,7 @@ pub mod run;
 pub mod sobol;
 
 use super::spec::{StudySpec, Variable, SCORES};
-use crate::config::ConfigError;
+use crate::config::{bad, ConfigError};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -127,18 +127,6 @@ impl Default for SensitivitySettings {
             morris: MorrisSettings::default(),
             sobol: SobolSettings::default(),
         }
-    }
-}
-
-pub(crate) fn bad(
-    key: &str,
-    value: impl std::fmt::Display,
-    allowed: impl Into<String>,
-) -> ConfigError {
-    ConfigError::OutOfRange {
-        key: key.to_string(),
-        value: value.to_string(),
-        allowed: allowed.into(),
     }
 }
 

@@ -3,7 +3,7 @@
 //! and the one-variable inner study an evaluator tunes through.
 
 use crate::cases;
-use crate::config::{ConfigError, ControllerKind, Model};
+use crate::config::{bad, ConfigError, ControllerKind, Model};
 use crate::study::spec::{
     Base, EvaluationSettings, Method, Objective, Optimiser, Robust, Sense, StudyInfo, StudySpec,
     Variable,
@@ -201,18 +201,6 @@ pub struct ThresholdStudy {
     pub assumptions: Vec<Assumption>,
     #[serde(default)]
     pub evaluation: EvaluationSettings,
-}
-
-pub(crate) fn bad(
-    key: &str,
-    value: impl std::fmt::Display,
-    allowed: impl Into<String>,
-) -> ConfigError {
-    ConfigError::OutOfRange {
-        key: key.to_string(),
-        value: value.to_string(),
-        allowed: allowed.into(),
-    }
 }
 
 /// Parse TOML text into a study type, naming the key of any error.

@@ -1,11 +1,8 @@
-//! Line plots written twice: PNG for viewing, SVG for print.
-//!
-//! A [`Figure`] is a grid of [`Panel`]s; a panel holds [`Line`]s on shared
-//! axes with labels and units. Text is set in the bundled DejaVu Sans, so the
-//! figures look the same on every machine and need no system fonts.
-//! Long series are thinned to a min/max pair per pixel column before they
-//! are drawn, which keeps every peak and keeps the SVG files small.
+//! Drawing figures with plotters into PNG and SVG, each file written
+//! under a temporary name and renamed into place, text in the bundled font.
 
+use super::axes::*;
+use super::model::*;
 use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
@@ -13,7 +10,8 @@ use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 /// The font every figure uses (see `assets/DejaVuSans-LICENSE.txt`).
-static FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
+static FONT: &[u8] = include_bytes!("../../../assets/DejaVuSans.ttf");
+
 /// The family name the font is registered under; plotters' default family.
 const FAMILY: &str = "sans-serif";
 
@@ -48,156 +46,6 @@ fn ensure_font() -> Result<(), PlotError> {
         Err(PlotError::Font)
     }
 }
-
-/// An RGB colour.
-pub type Colour = (u8, u8, u8);
-
-/// A few colours that stay apart in print and for common colour blindness.
-pub mod colours {
-    use super::Colour;
-    pub const BLUE: Colour = (0, 92, 171);
-    pub const RED: Colour = (200, 40, 30);
-    pub const GREEN: Colour = (0, 130, 80);
-    pub const GREY: Colour = (110, 110, 110);
-    pub const ORANGE: Colour = (230, 130, 0);
-    pub const BLACK: Colour = (0, 0, 0);
-}
-
-/// How a line is drawn.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Stroke {
-    Solid,
-    Dashed,
-    /// A filled circle at each point, no line.
-    Markers,
-}
-
-/// One data series of a panel.
-#[derive(Debug, Clone)]
-pub struct Line {
-    /// Legend text; `None` leaves the line out of the legend.
-    pub label: Option<String>,
-    pub x: Vec<f64>,
-    pub y: Vec<f64>,
-    pub colour: Colour,
-    pub stroke: Stroke,
-    /// Line width or marker radius, px.
-    pub width: u32,
-}
-
-impl Line {
-    /// A solid line, 2 px wide.
-    pub fn new(label: Option<&str>, x: Vec<f64>, y: Vec<f64>, colour: Colour) -> Line {
-        Line {
-            label: label.map(str::to_string),
-            x,
-            y,
-            colour,
-            stroke: Stroke::Solid,
-            width: 2,
-        }
-    }
-
-    /// The same line drawn with another stroke and width.
-    pub fn styled(mut self, stroke: Stroke, width: u32) -> Line {
-        self.stroke = stroke;
-        self.width = width;
-        self
-    }
-}
-
-/// The y axis of a panel.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum YScale {
-    Linear,
-    /// Decades; values below `floor` are drawn at `floor`.
-    Log10 {
-        floor: f64,
-    },
-}
-
-/// Where a panel's legend goes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Corner {
-    UpperRight,
-    LowerRight,
-    UpperLeft,
-    LowerLeft,
-}
-
-/// One set of axes.
-#[derive(Debug, Clone)]
-pub struct Panel {
-    pub title: String,
-    /// With its unit, e.g. "time t (s)".
-    pub x_label: String,
-    /// With its unit.
-    pub y_label: String,
-    pub lines: Vec<Line>,
-    pub y_scale: YScale,
-    /// Fixed x range; `None` spans the data.
-    pub x_range: Option<(f64, f64)>,
-    /// Fixed y range (in data units, also for a log axis); `None` spans the data.
-    pub y_range: Option<(f64, f64)>,
-    pub legend: Corner,
-    /// Names written on the y axis at y = 0, 1, 2, ... instead of numbers
-    /// (a bar chart's categories); empty for a numeric axis.
-    pub y_categories: Vec<String>,
-}
-
-impl Panel {
-    /// A linear panel with the legend in the upper right.
-    pub fn new(title: &str, x_label: &str, y_label: &str, lines: Vec<Line>) -> Panel {
-        Panel {
-            title: title.into(),
-            x_label: x_label.into(),
-            y_label: y_label.into(),
-            lines,
-            y_scale: YScale::Linear,
-            x_range: None,
-            y_range: None,
-            legend: Corner::UpperRight,
-            y_categories: Vec::new(),
-        }
-    }
-}
-
-/// Panels in a grid, filled row by row.
-#[derive(Debug, Clone)]
-pub struct Figure {
-    /// Drawn across the top; `None` for no title.
-    pub title: Option<String>,
-    pub panels: Vec<Panel>,
-    pub columns: usize,
-    /// Size of one panel, px.
-    pub panel_size: (u32, u32),
-}
-
-impl Figure {
-    /// Panels stacked in one column.
-    pub fn column(title: &str, panels: Vec<Panel>) -> Figure {
-        Figure {
-            title: Some(title.into()),
-            panels,
-            columns: 1,
-            panel_size: (960, 340),
-        }
-    }
-
-    /// Size of the whole figure, px.
-    pub fn size(&self) -> (u32, u32) {
-        let cols = self.columns.max(1) as u32;
-        let rows = self.panels.len().div_ceil(self.columns.max(1)).max(1) as u32;
-        let title = if self.title.is_some() {
-            TITLE_HEIGHT
-        } else {
-            0
-        };
-        (cols * self.panel_size.0, rows * self.panel_size.1 + title)
-    }
-}
-
-const TITLE_HEIGHT: u32 = 44;
 
 /// Write `<dir>/<stem>.png` and `<dir>/<stem>.svg`; returns both paths.
 pub fn write_figure(dir: &Path, stem: &str, fig: &Figure) -> Result<[PathBuf; 2], PlotError> {
@@ -258,99 +106,6 @@ fn draw_error<E: std::error::Error + Send + Sync>(
         path: path.to_path_buf(),
         message: e.to_string(),
     }
-}
-
-/// Thin a series to at most two points (its least and its largest, in
-/// order) per bucket of consecutive samples; short series pass unchanged.
-pub fn decimate(x: &[f64], y: &[f64], buckets: usize) -> Vec<(f64, f64)> {
-    let n = x.len().min(y.len());
-    if buckets == 0 || n <= 2 * buckets {
-        return x.iter().zip(y).map(|(&a, &b)| (a, b)).collect();
-    }
-    let mut out = Vec::with_capacity(2 * buckets + 2);
-    for b in 0..buckets {
-        let lo = b * n / buckets;
-        let hi = ((b + 1) * n / buckets).max(lo + 1);
-        let (mut imin, mut imax) = (lo, lo);
-        for k in lo..hi {
-            if y[k] < y[imin] {
-                imin = k;
-            }
-            if y[k] > y[imax] {
-                imax = k;
-            }
-        }
-        let (first, second) = if imin <= imax {
-            (imin, imax)
-        } else {
-            (imax, imin)
-        };
-        out.push((x[first], y[first]));
-        if second != first {
-            out.push((x[second], y[second]));
-        }
-    }
-    if let (Some(&last), Some(&(lx, _))) = (x.get(n - 1), out.last()) {
-        if lx != last {
-            out.push((last, y[n - 1]));
-        }
-    }
-    out
-}
-
-/// The value as drawn on a y axis.
-fn to_axis(scale: YScale, v: f64) -> f64 {
-    match scale {
-        YScale::Linear => v,
-        YScale::Log10 { floor } => v.max(floor).log10(),
-    }
-}
-
-/// Whether a value can be drawn on an axis (finite, and above a log floor).
-fn drawable(scale: YScale, v: f64) -> bool {
-    match scale {
-        YScale::Linear => v.is_finite(),
-        YScale::Log10 { floor } => v.is_finite() && v >= floor,
-    }
-}
-
-/// The thinned line in axis units, broken where it cannot be drawn (a
-/// non-finite value, or below a log axis's floor).
-fn segments(x: &[f64], y: &[f64], scale: YScale, buckets: usize) -> Vec<Vec<(f64, f64)>> {
-    let mut out: Vec<Vec<(f64, f64)>> = Vec::new();
-    let mut open = false;
-    for (px, py) in decimate(x, y, buckets) {
-        if drawable(scale, py) && px.is_finite() {
-            if !open {
-                out.push(Vec::new());
-                open = true;
-            }
-            if let Some(seg) = out.last_mut() {
-                seg.push((px, to_axis(scale, py)));
-            }
-        } else {
-            open = false;
-        }
-    }
-    out
-}
-
-/// The span of finite values, padded; never empty.
-fn span(values: impl Iterator<Item = f64>, pad: f64) -> (f64, f64) {
-    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for v in values.filter(|v| v.is_finite()) {
-        lo = lo.min(v);
-        hi = hi.max(v);
-    }
-    if !lo.is_finite() {
-        return (0.0, 1.0);
-    }
-    let width = hi - lo;
-    if width <= 1e-12 * lo.abs().max(hi.abs()).max(1e-300) {
-        let d = if lo == 0.0 { 1.0 } else { 0.05 * lo.abs() };
-        return (lo - d, hi + d);
-    }
-    (lo - pad * width, hi + pad * width)
 }
 
 fn rgb(c: Colour) -> RGBColor {
@@ -523,108 +278,6 @@ fn draw_panel<DB: DrawingBackend>(
             .draw()?;
     }
     Ok(())
-}
-
-/// A tick label on an axis spanning `span`: short, without trailing zeros,
-/// with a true minus sign; a value within 1e-9 of the span of zero is 0.
-pub fn format_tick(v: f64, span: f64) -> String {
-    if v.abs() <= 1e-9 * span.abs() || !v.is_finite() {
-        return "0".into();
-    }
-    let a = v.abs();
-    let s = if !(1e-3..1e5).contains(&a) {
-        format!("{v:.1e}")
-    } else {
-        let decimals = (3.0 - a.log10().floor()).clamp(0.0, 6.0) as usize;
-        let s = format!("{v:.decimals$}");
-        if s.contains('.') {
-            s.trim_end_matches('0').trim_end_matches('.').to_string()
-        } else {
-            s
-        }
-    };
-    if s == "-0" {
-        "0".into()
-    } else {
-        s.replace('-', "\u{2212}")
-    }
-}
-
-/// `10` with a superscript exponent, e.g. "10⁻³".
-pub fn decade(exponent: i64) -> String {
-    const SUP: [char; 10] = ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'];
-    let mut s = String::from("10");
-    if exponent < 0 {
-        s.push('⁻');
-    }
-    for c in exponent.unsigned_abs().to_string().chars() {
-        s.push(SUP[c.to_digit(10).unwrap_or(0) as usize]);
-    }
-    s
-}
-
-/// Markers drawn over the bars of a [`BarPanel`], one per category (a
-/// prediction to compare the bars with, say).
-#[derive(Debug, Clone)]
-pub struct BarMarkers {
-    /// Legend text; `None` for no legend entry.
-    pub label: Option<String>,
-    pub values: Vec<Option<f64>>,
-    pub colour: Colour,
-}
-
-/// One panel of a [`BarChart`]: a horizontal bar per category.
-#[derive(Debug, Clone)]
-pub struct BarPanel {
-    pub title: String,
-    /// With its unit.
-    pub x_label: String,
-    /// One value per category; `None` draws no bar and writes "n/a".
-    pub values: Vec<Option<f64>>,
-    /// One colour per category (cycled if shorter).
-    pub colours: Vec<Colour>,
-    /// Legend text of the bars; `None` for no legend entry.
-    pub bar_label: Option<String>,
-    pub markers: Option<BarMarkers>,
-}
-
-/// Horizontal bar panels side by side, sharing the categories (top to
-/// bottom in the given order, named on the left of the first panel).
-#[derive(Debug, Clone)]
-pub struct BarChart {
-    /// Drawn across the top; `None` for no title.
-    pub title: Option<String>,
-    pub categories: Vec<String>,
-    pub panels: Vec<BarPanel>,
-    /// Size of one panel, px (the first is widened by the category names).
-    pub panel_size: (u32, u32),
-}
-
-impl BarChart {
-    /// Width of the category names beside the first panel, px.
-    fn name_width(&self) -> u32 {
-        let longest = self
-            .categories
-            .iter()
-            .map(|c| c.chars().count())
-            .max()
-            .unwrap_or(0);
-        (longest as u32 * 8 + 16).clamp(40, 360)
-    }
-
-    /// Size of the whole chart, px.
-    pub fn size(&self) -> (u32, u32) {
-        let title = if self.title.is_some() {
-            TITLE_HEIGHT
-        } else {
-            0
-        };
-        let n = self.panels.len().max(1) as u32;
-        (
-            n * self.panel_size.0 + self.name_width(),
-            self.panel_size.1 + title,
-        )
-    }
 }
 
 /// Write `<dir>/<stem>.png` and `<dir>/<stem>.svg` of a bar chart; returns both paths.
@@ -840,40 +493,4 @@ fn draw_bar_panel<DB: DrawingBackend>(
         }
     }
     Ok(())
-}
-
-/// The colour of the i-th mechanism (or variant) of a figure.
-pub fn mech_colour(i: usize) -> Colour {
-    [
-        colours::BLUE,
-        colours::GREEN,
-        colours::ORANGE,
-        colours::GREY,
-    ][i % 4]
-}
-
-/// A vertical segment.
-pub fn vline(
-    label: Option<&str>,
-    x: f64,
-    (y0, y1): (f64, f64),
-    c: Colour,
-    s: Stroke,
-    w: u32,
-) -> Line {
-    Line::new(label, vec![x, x], vec![y0, y1], c).styled(s, w)
-}
-
-/// The span of the finite values, or (0, 1).
-pub fn yspan<'a>(v: impl Iterator<Item = &'a f64>) -> (f64, f64) {
-    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for &x in v.filter(|x| x.is_finite()) {
-        lo = lo.min(x);
-        hi = hi.max(x);
-    }
-    if lo.is_finite() {
-        (lo, hi)
-    } else {
-        (0.0, 1.0)
-    }
 }

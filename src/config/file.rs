@@ -1,0 +1,174 @@
+//! Reading model files and `--set` overrides: TOML into the model's
+//! structs with unknown keys named by their full path (and the nearest
+//! known one), and `KEY=VALUE` assignments applied to a table.
+
+use super::ConfigError;
+
+/// Deserialize any configuration type (a model, a study file) from a TOML
+/// table, naming the full dotted path of an unknown or mistyped key.
+pub fn from_table<T: serde::de::DeserializeOwned>(table: toml::Table) -> Result<T, ConfigError> {
+    let value = toml::Value::Table(table);
+    serde_path_to_error::deserialize(value.clone()).map_err(|e| {
+        let path = e.path().to_string();
+        let inner = e.into_inner().to_string();
+        if let Some(msg) = unknown_key_message(&value, &path, &inner) {
+            return ConfigError::Parse(msg);
+        }
+        // the path is given in front; drop the TOML reader's own "in `key`" line
+        let inner = inner
+            .lines()
+            .filter(|l| !l.starts_with("in `"))
+            .collect::<Vec<_>>()
+            .join(" ");
+        let inner = inner.trim_end();
+        if path.is_empty() || path == "." {
+            ConfigError::Parse(inner.to_string())
+        } else {
+            ConfigError::Parse(format!("{path}: {inner}"))
+        }
+    })
+}
+
+/// The message for an unknown key: the whole dotted key (for an unknown
+/// section, with the keys given under it), the nearest valid key where one
+/// is close, and the valid keys or sections at that level. `None` when
+/// `inner` is not serde's "unknown field" error.
+fn unknown_key_message(value: &toml::Value, path: &str, inner: &str) -> Option<String> {
+    let first = inner.lines().next().unwrap_or("");
+    let rest = first.trim().strip_prefix("unknown field `")?;
+    let (field, rest) = rest.split_once('`')?;
+    let expected: Vec<&str> = rest
+        .split('`')
+        .skip(1)
+        .step_by(2)
+        .filter(|s| !s.is_empty())
+        .collect();
+    // the unknown key's parent path ("" at the top level) and its value
+    let parent = path
+        .strip_suffix(field)
+        .map(|p| p.trim_end_matches('.'))
+        .unwrap_or("");
+    let join = |a: &str, b: &str| {
+        if a.is_empty() {
+            b.to_string()
+        } else {
+            format!("{a}.{b}")
+        }
+    };
+    let full = join(parent, field);
+    let mut node = value;
+    for part in full.split('.') {
+        node = node.get(part)?;
+    }
+    // an unknown section: name the keys given under it
+    let (named, suggestion) = match node.as_table() {
+        Some(t) if !t.is_empty() => {
+            let keys: Vec<String> = t.keys().map(|k| format!("`{}`", join(&full, k))).collect();
+            let first = t.keys().next().map(String::as_str).unwrap_or("");
+            (
+                keys.join(", "),
+                nearest(field, &expected).map(|s| format!("`{}`", join(&join(parent, s), first))),
+            )
+        }
+        _ => (
+            format!("`{full}`"),
+            nearest(field, &expected).map(|s| format!("`{}`", join(parent, s))),
+        ),
+    };
+    let mut msg = if node.is_table() {
+        format!("{named}: unknown field: `{full}` is not a section")
+    } else {
+        format!("{named}: unknown field `{field}`")
+    };
+    if !parent.is_empty() {
+        msg.push_str(&format!(" in [{parent}]"));
+    }
+    if let Some(s) = suggestion {
+        msg.push_str(&format!("; did you mean {s}?"));
+    }
+    if !expected.is_empty() {
+        let level = if parent.is_empty() {
+            "the sections are".to_string()
+        } else {
+            format!("the keys of [{parent}] are")
+        };
+        msg.push_str(&format!(" ({level} {})", expected.join(", ")));
+    }
+    Some(msg)
+}
+
+/// The candidate closest to `word` by edit distance, when it is close
+/// (at most a third of the word's length, and at least one edit allowed).
+fn nearest<'c>(word: &str, candidates: &[&'c str]) -> Option<&'c str> {
+    let limit = (word.chars().count() / 3).max(1);
+    candidates
+        .iter()
+        .map(|c| (levenshtein(word, c), *c))
+        .filter(|(d, _)| *d <= limit)
+        .min_by_key(|(d, _)| *d)
+        .map(|(_, c)| c)
+}
+
+/// The edit distance (insertions, deletions, substitutions) between two words.
+fn levenshtein(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut prev = row[0];
+        row[0] = i + 1;
+        for (j, cb) in b.iter().enumerate() {
+            let cur = row[j + 1];
+            row[j + 1] = if ca == *cb {
+                prev
+            } else {
+                1 + prev.min(cur).min(row[j])
+            };
+            prev = cur;
+        }
+    }
+    row[b.len()]
+}
+
+/// Parse TOML text into any configuration type, keys named as in [`from_table`].
+pub fn from_toml_str<T: serde::de::DeserializeOwned>(text: &str) -> Result<T, ConfigError> {
+    let table: toml::Table = text
+        .parse()
+        .map_err(|e: toml::de::Error| ConfigError::Parse(e.to_string()))?;
+    from_table(table)
+}
+
+/// Parse a `--set` value: TOML syntax where it parses (numbers, arrays,
+/// quoted strings), otherwise a bare word taken as a string (`open`, `left`).
+pub fn parse_value(text: &str) -> toml::Value {
+    let doc = format!("v = {text}");
+    match doc.parse::<toml::Table>() {
+        Ok(mut t) => t
+            .remove("v")
+            .unwrap_or_else(|| toml::Value::String(text.into())),
+        Err(_) => toml::Value::String(text.trim().to_string()),
+    }
+}
+
+/// Set `section.key=value` in a model table.
+pub fn apply_override(table: &mut toml::Table, assignment: &str) -> Result<(), ConfigError> {
+    let (key, value) = assignment.split_once('=').ok_or_else(|| {
+        ConfigError::Parse(format!(
+            "override `{assignment}` is not of the form KEY=VALUE (for example mechanism.l2=0.21)"
+        ))
+    })?;
+    let key = key.trim();
+    let parts: Vec<&str> = key.split('.').collect();
+    if parts.len() != 2 || parts.iter().any(|p| p.is_empty()) {
+        return Err(ConfigError::Parse(format!(
+            "override key `{key}` must be SECTION.KEY, for example generator.resistance"
+        )));
+    }
+    let section = table
+        .entry(parts[0].to_string())
+        .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+    let section = section.as_table_mut().ok_or_else(|| {
+        ConfigError::Parse(format!("`{}` is not a section of the model", parts[0]))
+    })?;
+    section.insert(parts[1].to_string(), parse_value(value.trim()));
+    Ok(())
+}
