@@ -11,14 +11,14 @@
 //! follow-up work (baselines, figures) runs as in a single process, and the
 //! reports are those of a single-process run, to the last bit.
 
-use super::files::{write_atomic, OutLock};
-use crate::study::evaluate::Evaluation;
-use crate::study::journal::{hash, Journal, Mode, Shard, ShardBy};
 use anyhow::{bail, Context, Result};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
+use vamp::report::files::{write_atomic, OutLock};
+use vamp::study::evaluate::Evaluation;
+use vamp::study::journal::{hash, Journal, Mode, Shard, ShardBy};
 
 /// The folder of a study's shard journals, its plan and Slurm logs.
 pub const SHARDS: &str = "shards";
@@ -88,7 +88,7 @@ pub fn refuse_shard() -> Result<()> {
 /// shard's own journal, the union of a merge, or the study's journal.
 pub fn open_sharded(out: &Path, resume: bool, by: ShardBy) -> Result<Journal> {
     match role() {
-        Role::Whole => super::optimise::open_journal_whole(out, resume),
+        Role::Whole => super::common::open_journal_whole(out, resume),
         Role::Shard { index, count } => {
             let dir = out.join(SHARDS);
             std::fs::create_dir_all(&dir)

@@ -1,18 +1,19 @@
 //! `vamp optimise`: run a study's optimiser with a progress bar, then write
 //! the evaluations, the best design and its figures.
 
-use crate::report::plot::{write_figure, Figure, Line, Panel};
-use crate::sim::simulate;
-use crate::study::evaluate::{Evaluator, Record};
-use crate::study::journal::ShardBy;
-use crate::study::spec::{Sense, SCORES};
-use crate::study::{optimise, Journal, StudySpec};
-use anyhow::{bail, Context, Result};
-use indicatif::{ProgressBar, ProgressStyle};
+use super::common::{open_journal, pool, progress};
+use anyhow::{bail, Result};
 use serde_json::json;
 use std::path::Path;
 use std::sync::Mutex;
 use std::time::Instant;
+use vamp::report::evaluations::write_evaluations;
+use vamp::report::plot::{write_figure, Figure, Line, Panel};
+use vamp::sim::simulate;
+use vamp::study::evaluate::{Evaluator, Record};
+use vamp::study::journal::ShardBy;
+use vamp::study::spec::{Sense, SCORES};
+use vamp::study::{optimise, StudySpec};
 
 /// Options of `vamp optimise` besides the study file.
 #[derive(Debug, Clone, Default)]
@@ -24,57 +25,9 @@ pub struct OptimiseArgs {
     pub quiet: bool,
 }
 
-/// A progress bar for `n` evaluations, hidden when `quiet`.
-pub fn progress(n: usize, quiet: bool) -> ProgressBar {
-    if quiet {
-        return ProgressBar::hidden();
-    }
-    let pb = ProgressBar::new(n as u64);
-    pb.set_style(
-        ProgressStyle::with_template(
-            "{bar:32} {pos}/{len} evaluations  {per_sec}  eta {eta}  {msg}",
-        )
-        .expect("valid template"),
-    );
-    pb
-}
-
-/// Open a study's journal in `out`, refusing to overwrite one without
-/// `--resume`, and refusing `--shard` (see [`super::cluster::open_sharded`]
-/// for the studies that can be split).
-pub fn open_journal(out: &Path, resume: bool) -> Result<Journal> {
-    super::cluster::refuse_shard()?;
-    open_journal_whole(out, resume)
-}
-
-/// Open a study's journal in `out`, refusing to overwrite one without `--resume`.
-pub fn open_journal_whole(out: &Path, resume: bool) -> Result<Journal> {
-    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
-    let path = out.join("journal.jsonl");
-    if path.exists() && !resume {
-        bail!(
-            "{} already holds a study journal: pass --resume to continue it, or choose another --out",
-            out.display()
-        );
-    }
-    Journal::open(&path, resume)
-}
-
-/// A rayon pool with the requested number of threads.
-pub fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
-    let mut b = rayon::ThreadPoolBuilder::new();
-    if let Some(t) = threads.map_or_else(super::cluster::default_threads, |t| Ok(Some(t)))? {
-        if t == 0 {
-            bail!("--threads = 0: give at least 1");
-        }
-        b = b.num_threads(t);
-    }
-    Ok(b.build()?)
-}
-
 /// Run `vamp optimise`.
 pub fn optimise(study: &Path, out: &Path, args: &OptimiseArgs) -> Result<()> {
-    let (mut spec, base) = crate::study::load(study)?;
+    let (mut spec, base) = vamp::study::load(study)?;
     if let Some(b) = args.budget {
         if b == 0 {
             bail!("--budget = 0: give at least 1 evaluation");
@@ -89,7 +42,7 @@ pub fn optimise(study: &Path, out: &Path, args: &OptimiseArgs) -> Result<()> {
         return super::front::front(&spec, &base, out, args);
     }
     // Nelder-Mead's starts are independent: a shard runs a share of them
-    let journal = if spec.optimiser.method == crate::study::spec::Method::NelderMead {
+    let journal = if spec.optimiser.method == vamp::study::spec::Method::NelderMead {
         super::cluster::open_sharded(out, args.resume, ShardBy::Stream)?
     } else {
         open_journal(out, args.resume)?
@@ -127,12 +80,12 @@ pub fn optimise(study: &Path, out: &Path, args: &OptimiseArgs) -> Result<()> {
     let bev = Evaluator::new(&spec, base.clone(), Some(&journal)).with_observer(|_: &Record| {
         bpb.inc(1);
     });
-    let baselines = pool.install(|| crate::study::baselines::evaluate(&bev));
+    let baselines = pool.install(|| vamp::study::baselines::evaluate(&bev));
     bpb.finish_and_clear();
     let wall = start.elapsed().as_secs_f64();
-    write_evaluations(&out.join("evaluations.csv"), &ev, &records)?;
+    write_evaluations(&out.join("evaluations.csv"), ev.spec, &records)?;
     let best = optimise::best(&records);
-    let verdict = crate::study::baselines::verdict(
+    let verdict = vamp::study::baselines::verdict(
         best.map(|b| &b.eval),
         &baselines,
         sense,
@@ -156,7 +109,7 @@ pub fn optimise(study: &Path, out: &Path, args: &OptimiseArgs) -> Result<()> {
             .map(|(c, cs)| {
                 let lo = cs.first_stream;
                 let hi = if m.strategy == "per-combination" {
-                    lo + crate::study::mixed::STREAMS
+                    lo + vamp::study::mixed::STREAMS
                 } else {
                     usize::MAX
                 };
@@ -171,7 +124,7 @@ pub fn optimise(study: &Path, out: &Path, args: &OptimiseArgs) -> Result<()> {
             .collect::<Vec<_>>()
     });
     let base_run = simulate(&base)?;
-    let base_score = crate::study::evaluate::score_of(&base_run.summary, &spec.objective.score);
+    let base_score = vamp::study::evaluate::score_of(&base_run.summary, &spec.objective.score);
     let mut report = json!({
         "verdict": verdict,
         "study": spec,
@@ -225,7 +178,7 @@ pub fn optimise(study: &Path, out: &Path, args: &OptimiseArgs) -> Result<()> {
         best_run = Some(run);
     }
     write_figure(out, "convergence", &convergence(&spec, &records))?;
-    super::files::write_json(&out.join("best.json"), &report, Some(spec.study.seed))?;
+    vamp::report::files::write_json(&out.join("best.json"), &report, Some(spec.study.seed))?;
     let stats = json!({
         "wall_time_s": wall,
         "search_wall_time_s": search_wall,
@@ -235,8 +188,8 @@ pub fn optimise(study: &Path, out: &Path, args: &OptimiseArgs) -> Result<()> {
         "simulations_run": simulations,
         "evaluations_per_s": (records.len() - reused) as f64 / search_wall,
     });
-    super::files::write_json(&out.join("run.json"), &stats, Some(spec.study.seed))?;
-    let readme = crate::report::optimise::readme(&crate::report::optimise::OptimiseView {
+    vamp::report::files::write_json(&out.join("run.json"), &stats, Some(spec.study.seed))?;
+    let readme = vamp::report::optimise::readme(&vamp::report::optimise::OptimiseView {
         study_file: study,
         out,
         ev: &ev,
@@ -253,7 +206,7 @@ pub fn optimise(study: &Path, out: &Path, args: &OptimiseArgs) -> Result<()> {
         wall_s: wall,
         threads: pool.current_num_threads(),
     });
-    super::files::write_atomic(out.join("README.md"), readme)?;
+    vamp::report::files::write_atomic(out.join("README.md"), readme)?;
     let unit = SCORES
         .iter()
         .find(|(n, _)| *n == spec.objective.score)
@@ -275,7 +228,7 @@ pub fn optimise(study: &Path, out: &Path, args: &OptimiseArgs) -> Result<()> {
         Some(b) => {
             let p = Evaluator::point_of(&b.eval);
             let vars: Vec<String> = (0..spec.variables.len())
-                .filter(|&i| p.levels[i] != crate::study::space::Level::Inactive)
+                .filter(|&i| p.levels[i] != vamp::study::space::Level::Inactive)
                 .map(|i| format!("{} = {}", spec.variables[i].key, ev.space.describe(i, &p)))
                 .collect();
             crate::outln!(
@@ -298,7 +251,7 @@ pub fn optimise(study: &Path, out: &Path, args: &OptimiseArgs) -> Result<()> {
 
 /// A reach-margin constraint on a study that can choose the gear: say that
 /// the gear meets it trivially (it has no reach limit).
-pub fn gear_margin_note(spec: &StudySpec, base: &crate::Model) {
+pub fn gear_margin_note(spec: &StudySpec, base: &vamp::Model) {
     let gear_possible = base.is_gear()
         || spec.variables.iter().any(|v| {
             v.key == "mechanism.kind" && v.options().iter().any(|c| c.as_str() == Some("gear"))
@@ -317,8 +270,8 @@ pub fn gear_margin_note(spec: &StudySpec, base: &crate::Model) {
 
 /// A design as a model file that `vamp simulate --config` reruns, with a
 /// comment saying what it is.
-pub fn write_design(path: &Path, what: &str, model: &crate::Model) -> Result<()> {
-    super::files::write_atomic(
+pub fn write_design(path: &Path, what: &str, model: &vamp::Model) -> Result<()> {
+    vamp::report::files::write_atomic(
         path,
         format!(
             "# {what} (vamp optimise); rerun with\n# vamp simulate --config {}\n{}",
@@ -329,81 +282,27 @@ pub fn write_design(path: &Path, what: &str, model: &crate::Model) -> Result<()>
 }
 
 /// A design's variables as JSON: numbers, choices as their values, inactive ones left out.
-pub fn design_json(ev: &Evaluator<'_>, e: &crate::study::Evaluation) -> serde_json::Value {
+pub fn design_json(ev: &Evaluator<'_>, e: &vamp::study::Evaluation) -> serde_json::Value {
     let p = Evaluator::point_of(e);
     let mut m = serde_json::Map::new();
     for (i, v) in ev.space.variables.iter().enumerate() {
         match p.levels[i] {
-            crate::study::space::Level::Number if v.integer => {
+            vamp::study::space::Level::Number if v.integer => {
                 m.insert(v.key.clone(), json!(p.values[i].round() as i64));
             }
-            crate::study::space::Level::Number => {
+            vamp::study::space::Level::Number => {
                 m.insert(v.key.clone(), json!(p.values[i]));
             }
-            crate::study::space::Level::Choice(k) => {
+            vamp::study::space::Level::Choice(k) => {
                 m.insert(
                     v.key.clone(),
                     serde_json::to_value(&v.options()[k]).unwrap_or(serde_json::Value::Null),
                 );
             }
-            crate::study::space::Level::Inactive => {}
+            vamp::study::space::Level::Inactive => {}
         }
     }
     serde_json::Value::Object(m)
-}
-
-/// One row per evaluation, in request order.
-pub fn write_evaluations(path: &Path, ev: &Evaluator<'_>, records: &[Record]) -> Result<()> {
-    let spec = ev.spec;
-    let mut w = super::files::AtomicFile::create(path)?;
-    let mut header = vec!["stream".to_string(), "seq".to_string()];
-    header.extend(spec.variables.iter().map(|v| v.key.clone()));
-    header.extend(
-        [
-            "status",
-            "feasible",
-            "objective",
-            "objective_nominal",
-            "objective_robust",
-            "cost",
-        ]
-        .map(String::from),
-    );
-    header.extend(SCORES.iter().map(|(n, u)| format!("{n} ({u})")));
-    header.extend(["limit_time (s)", "simulations", "wall_time (s)", "reason"].map(String::from));
-    let mut csv = csv::Writer::from_writer(&mut w);
-    csv.write_record(&header)?;
-    let f = |v: Option<f64>| v.map(|x| format!("{x:e}")).unwrap_or_default();
-    for r in records {
-        let e = &r.eval;
-        let mut row = vec![r.stream.to_string(), r.seq.to_string()];
-        let p = Evaluator::point_of(e);
-        row.extend((0..spec.variables.len()).map(|i| match p.levels[i] {
-            crate::study::space::Level::Number if !spec.variables[i].integer => {
-                format!("{:e}", p.values[i])
-            }
-            _ => ev.space.describe(i, &p),
-        }));
-        row.push(e.status.clone());
-        row.push(e.feasible.to_string());
-        row.push(f(e.objective));
-        row.push(f(e.nominal));
-        row.push(f(e.robust));
-        row.push(format!("{:e}", e.cost));
-        row.extend(
-            SCORES
-                .iter()
-                .map(|(n, _)| f(e.scores.get(*n).copied().flatten())),
-        );
-        row.push(f(e.limit_time));
-        row.push(e.simulations.to_string());
-        row.push(format!("{:.4}", e.wall_time_s));
-        row.push(e.reason.clone().unwrap_or_default());
-        csv.write_record(&row)?;
-    }
-    csv.flush()?;
-    drop(csv);
-    w.commit()
 }
 
 /// Best feasible objective against evaluations.
@@ -430,7 +329,7 @@ fn convergence(spec: &StudySpec, records: &[Record]) -> Figure {
         .find(|(n, _)| *n == spec.objective.score)
         .map_or("", |(_, u)| u);
     let label = format!("{} ({unit})", spec.objective.score);
-    use crate::report::plot::{colours as palette, Stroke};
+    use vamp::report::plot::{colours as palette, Stroke};
     Figure::column(
         &format!("{}: convergence", spec.study.name),
         vec![Panel::new(
@@ -447,9 +346,9 @@ fn convergence(spec: &StudySpec, records: &[Record]) -> Figure {
 }
 
 /// The best design's response beside the base design's.
-fn comparison(base: &crate::Run, best: &crate::Run) -> Figure {
-    use crate::report::plot::colours as palette;
-    let two = |f: fn(&crate::sim::TimeSeries) -> &Vec<f64>| {
+fn comparison(base: &vamp::Run, best: &vamp::Run) -> Figure {
+    use vamp::report::plot::colours as palette;
+    let two = |f: fn(&vamp::sim::TimeSeries) -> &Vec<f64>| {
         vec![
             Line::new(
                 Some("base design"),

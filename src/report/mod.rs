@@ -3,9 +3,18 @@
 //! paper reproduction ([`paper_figures`]) and of the sensitivity methods
 //! ([`sensitivity`]).
 
+pub mod calibrate;
+pub mod compare;
+pub mod evaluations;
+pub mod files;
+pub mod format;
+pub mod frf;
 pub mod heatmap;
+pub mod map;
 pub mod optimise;
-pub mod paper_figures;
+pub mod paper;
 pub mod plot;
+pub mod run;
 pub mod sensitivity;
 pub mod shape;
+pub mod thresholds;

@@ -6,6 +6,7 @@
 //! and over the box ([`sensitivity`]).
 
 pub mod baselines;
+pub mod best;
 pub mod calibrate;
 pub mod compare;
 pub mod evaluate;
@@ -14,7 +15,10 @@ pub mod journal;
 pub mod map;
 pub mod mixed;
 pub mod optimise;
+pub mod paper;
 pub mod pareto;
+pub mod progress;
+pub mod score;
 pub mod sensitivity;
 pub mod space;
 pub mod spec;

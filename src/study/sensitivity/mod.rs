@@ -34,10 +34,12 @@
 pub mod local;
 pub mod morris;
 pub mod oat;
+pub mod report;
+pub mod run;
 pub mod sobol;
 
 use super::spec::{StudySpec, Variable, SCORES};
-use crate::config::ConfigError;
+use crate::config::{bad, ConfigError};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -125,18 +127,6 @@ impl Default for SensitivitySettings {
             morris: MorrisSettings::default(),
             sobol: SobolSettings::default(),
         }
-    }
-}
-
-pub(crate) fn bad(
-    key: &str,
-    value: impl std::fmt::Display,
-    allowed: impl Into<String>,
-) -> ConfigError {
-    ConfigError::OutOfRange {
-        key: key.to_string(),
-        value: value.to_string(),
-        allowed: allowed.into(),
     }
 }
 
