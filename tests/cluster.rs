@@ -98,6 +98,48 @@ method = "nelder-mead"
 starts = 3
 "#;
 
+const COMPARE: &str = r#"
+[comparison]
+name = "compare-shards"
+about = "three pivot heights, each at its best resistance"
+
+[base]
+case = "inertial-resistor"
+set = ["simulation.duration=2.0"]
+
+[[variant]]
+name = "paper"
+about = "the paper's pivot"
+set = []
+
+[[variant]]
+name = "closer"
+about = "pivot 2 mm higher"
+set = ["mechanism.pivot_height=0.402"]
+
+[[variant]]
+name = "further"
+about = "pivot 10 mm lower"
+set = ["mechanism.pivot_height=0.39"]
+
+[reoptimise]
+seed = 1
+budget = 10
+
+[[reoptimise.variable]]
+key = "generator.resistance"
+min = 0.5
+max = 200.0
+log = true
+
+[reoptimise.objective]
+score = "decay_rate_energy"
+sense = "maximise"
+
+[reoptimise.optimiser]
+method = "golden-section"
+"#;
+
 const MAP_ARGS: [&str; 6] = [
     "--x",
     "generator.resistance",
@@ -156,7 +198,8 @@ fn mask_wall_times(text: &str) -> String {
         let mut masked = Vec::with_capacity(words.len());
         for (i, w) in words.iter().enumerate() {
             let seconds = words.get(i + 1).is_some_and(|n| n.starts_with('s'));
-            let number = !w.is_empty() && w.parse::<f64>().is_ok();
+            let digits = w.trim_start_matches('(');
+            let number = !digits.is_empty() && digits.parse::<f64>().is_ok();
             masked.push(if seconds && number { "#" } else { w });
         }
         out.push_str(&masked.join(" "));
@@ -183,6 +226,11 @@ fn csv_without_wall(path: &Path) -> Vec<Vec<String>> {
 /// Every report of `one` (a single-process run) equals the same file of
 /// `merged`, wall times aside.
 fn assert_same_reports(one: &Path, merged: &Path) {
+    assert_same_files(one, merged, 4);
+}
+
+/// As [`assert_same_reports`], for a folder of at least `least` files.
+fn assert_same_files(one: &Path, merged: &Path, least: usize) {
     let mut compared = 0;
     for entry in std::fs::read_dir(one).unwrap() {
         let path = entry.unwrap().path();
@@ -217,7 +265,7 @@ fn assert_same_reports(one: &Path, merged: &Path) {
         }
         compared += 1;
     }
-    assert!(compared >= 4, "only {compared} reports compared");
+    assert!(compared >= least, "only {compared} reports compared");
 }
 
 /// Run `vamp ARGS --out DIR` in `cwd`, one process.
@@ -293,6 +341,52 @@ fn nelder_mead_starts_split_into_shards_merge_to_the_single_process_optimum() {
     }
     ok_in(&sh, &["merge", "out", "--quiet"]);
     assert_same_reports(&one.join("out"), &sh.join("out"));
+}
+
+#[test]
+fn a_comparison_split_by_variant_merges_to_the_single_process_comparison() {
+    let (one, sh) = pair("compare", "compare.toml", COMPARE);
+    let args = ["compare", "compare.toml", "--out", "out", "--quiet"];
+    ok_in(&one, &args);
+    for k in 1..=2 {
+        let shard = format!("{k}/2");
+        let mut a = args.to_vec();
+        a.extend(["--shard", &shard]);
+        let said = ok_in(&sh, &a);
+        // variants 1 and 3 in shard 1, variant 2 in shard 2
+        let expect = if k == 1 { "paper, further" } else { "closer" };
+        assert!(said.contains(expect), "{said}");
+        assert!(!sh.join("out/README.md").exists());
+    }
+    ok_in(&sh, &["merge", "out", "--quiet"]);
+    // the table, comparison.json and README, the figures, and each
+    // variant's folder (its journal aside)
+    assert_same_files(&one.join("out"), &sh.join("out"), 3);
+    assert_same_files(&one.join("out/figures"), &sh.join("out/figures"), 2);
+    for v in ["paper", "closer", "further"] {
+        assert_same_files(&one.join("out").join(v), &sh.join("out").join(v), 2);
+    }
+}
+
+#[test]
+fn a_merge_of_a_comparison_names_the_shard_that_has_not_run() {
+    let d = tmp("compare-missing");
+    study(&d, "compare.toml", COMPARE);
+    ok_in(
+        &d,
+        &[
+            "compare",
+            "compare.toml",
+            "--out",
+            "out",
+            "--quiet",
+            "--shard",
+            "2/2",
+        ],
+    );
+    let (code, said) = run_in(&d, &["merge", "out"]);
+    assert_eq!(code, 2, "{said}");
+    assert!(said.contains("no finished run of shard 1/2"), "{said}");
 }
 
 #[test]

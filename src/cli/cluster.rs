@@ -47,7 +47,7 @@ fn set_role(r: Role) {
 }
 
 /// Commands whose evaluations can be split into shards, for messages.
-const SHARDABLE: &str = "`vamp sensitivity` (oat, morris, sobol), `vamp map`, `vamp frf` and `vamp optimise` with method nelder_mead (one shard per group of starts)";
+const SHARDABLE: &str = "`vamp sensitivity` (oat, morris, sobol), `vamp map`, `vamp frf`, `vamp optimise` with method nelder-mead (by start) and `vamp compare` with [reoptimise] (by variant)";
 
 /// Parse `--shard K/N` and make this process that shard.
 pub fn set_shard(text: &str) -> Result<()> {
@@ -93,7 +93,7 @@ pub fn open_sharded(out: &Path, resume: bool, by: ShardBy) -> Result<Journal> {
             let dir = out.join(SHARDS);
             std::fs::create_dir_all(&dir)
                 .with_context(|| format!("cannot create {}", dir.display()))?;
-            write_plan(out, count, by)?;
+            write_plan(out, count, by_name(by))?;
             let shard = Shard { index, count, by };
             let path = dir.join(shard.file_name());
             if path.exists() && !resume {
@@ -129,6 +129,7 @@ pub fn evaluated(journal: &Journal, out: &Path) -> Result<bool> {
         Mode::Whole => Ok(false),
         Mode::Shard(s) => {
             let n = Journal::read(journal.path())?.len();
+            mark_done(out, s.index, s.count)?;
             eprintln!(
                 "shard {s}: {n} evaluations in {}; when every shard has finished, run `vamp merge {}`",
                 journal.path().display(),
@@ -180,6 +181,85 @@ pub fn evaluated(journal: &Journal, out: &Path) -> Result<bool> {
             Ok(false)
         }
     }
+}
+
+/// Which variants of a comparison this process re-optimises.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Variants {
+    /// Every variant, with its reports (one process, or a merge).
+    All { merge: bool },
+    /// Variant `i` where `i mod count = index - 1`; no report.
+    Shard { index: usize, count: usize },
+}
+
+impl Variants {
+    /// Whether variant `i` (0-based, in file order) runs here.
+    pub fn owns(&self, i: usize) -> bool {
+        match *self {
+            Variants::All { .. } => true,
+            Variants::Shard { index, count } => i % count == index - 1,
+        }
+    }
+}
+
+/// The variants of a comparison this process re-optimises: a comparison
+/// with `[reoptimise]` splits by variant, each variant's journal in its own
+/// folder, written by one shard.
+pub fn variants(out: &Path, reoptimise: bool) -> Result<Variants> {
+    match role() {
+        Role::Whole => Ok(Variants::All { merge: false }),
+        Role::Merge(_) => Ok(Variants::All { merge: true }),
+        Role::Shard { index, count } => {
+            if !reoptimise {
+                bail!(
+                    "--shard: this comparison has no [reoptimise], so it runs one simulation per variant and there is nothing to split; run it as one job"
+                );
+            }
+            std::fs::create_dir_all(out.join(SHARDS))
+                .with_context(|| format!("cannot create {}", out.join(SHARDS).display()))?;
+            write_plan(out, count, "variant")?;
+            Ok(Variants::Shard { index, count })
+        }
+    }
+}
+
+/// A shard has finished: record it for the merge and say what is next.
+pub fn shard_done(out: &Path, index: usize, count: usize, what: &str) -> Result<()> {
+    mark_done(out, index, count)?;
+    eprintln!(
+        "shard {index}/{count}: {what}; when every shard has finished, run `vamp merge {}`",
+        out.display()
+    );
+    Ok(())
+}
+
+fn done_marker(out: &Path, index: usize, count: usize) -> PathBuf {
+    out.join(SHARDS).join(format!("done-{index}-of-{count}"))
+}
+
+fn mark_done(out: &Path, index: usize, count: usize) -> Result<()> {
+    write_atomic(done_marker(out, index, count), "finished\n")
+}
+
+/// After a merged comparison's re-optimisations: an error naming every
+/// variant whose journal lacks an evaluation the replay asked for; else
+/// the journals go on as whole runs.
+pub fn check_merged(journals: &[(&str, &Journal)]) -> Result<()> {
+    let short: Vec<String> = journals
+        .iter()
+        .filter(|(_, j)| !j.missing().is_empty())
+        .map(|(name, j)| format!("{name} ({} evaluations)", j.missing().len()))
+        .collect();
+    if !short.is_empty() {
+        bail!(
+            "the journals of {} lack evaluations their re-optimisation asks for: re-run their shards with --resume, then merge again",
+            short.join(", ")
+        );
+    }
+    for (_, j) in journals {
+        j.set_mode(Mode::Whole);
+    }
+    Ok(())
 }
 
 /// What every shard of a study runs, recorded in `DIR/shards/plan.json` by
@@ -236,7 +316,14 @@ fn sha_of(path: &Path) -> Option<String> {
     Some(hash(&String::from_utf8_lossy(&bytes)))
 }
 
-fn write_plan(out: &Path, count: usize, by: ShardBy) -> Result<()> {
+fn by_name(by: ShardBy) -> &'static str {
+    match by {
+        ShardBy::Key => "key",
+        ShardBy::Stream => "stream",
+    }
+}
+
+fn write_plan(out: &Path, count: usize, divide_by: &str) -> Result<()> {
     let command = study_command();
     let cwd = std::env::current_dir()?;
     let plan = Plan {
@@ -244,10 +331,7 @@ fn write_plan(out: &Path, count: usize, by: ShardBy) -> Result<()> {
         command,
         cwd,
         count,
-        divide_by: match by {
-            ShardBy::Key => "key".into(),
-            ShardBy::Stream => "stream".into(),
-        },
+        divide_by: divide_by.into(),
     };
     let path = out.join(SHARDS).join(PLAN);
     if path.exists() {
@@ -288,10 +372,18 @@ pub fn merge(dir: &Path, threads: Option<usize>, quiet: bool) -> Result<Vec<Stri
     let dir = std::fs::canonicalize(dir)?;
     let shards = dir.join(SHARDS);
     let mut absent = Vec::new();
+    let by_variant = plan.divide_by == "variant";
     let mut owner: BTreeMap<String, usize> = BTreeMap::new();
     let mut duplicated: BTreeMap<String, Vec<usize>> = BTreeMap::new();
     let mut records = Vec::new();
     for k in 1..=plan.count {
+        if by_variant {
+            // each variant's journal sits in its own folder, from one shard
+            if !done_marker(&dir, k, plan.count).exists() {
+                absent.push(format!("{k}/{}", plan.count));
+            }
+            continue;
+        }
         let shard = Shard {
             index: k,
             count: plan.count,
@@ -323,8 +415,13 @@ pub fn merge(dir: &Path, threads: Option<usize>, quiet: bool) -> Result<Vec<Stri
     }
     if !absent.is_empty() {
         bail!(
-            "{}: no journal from shard {} of `vamp {}`: run {} with --shard (and --resume), then merge again",
+            "{}: {} {} of `vamp {}`: run {} with --shard (and --resume), then merge again",
             shards.display(),
+            if by_variant {
+                "no finished run of shard"
+            } else {
+                "no journal from shard"
+            },
             absent.join(", "),
             plan.command.join(" "),
             if absent.len() == 1 { "it" } else { "them" }
@@ -411,7 +508,7 @@ pub struct SlurmArgs {
 
 /// The study command that runs a study file: from `--kind`, else from its tables.
 fn kind_of(study: &Path, kind: Option<&str>) -> Result<String> {
-    const KINDS: [&str; 4] = ["sensitivity", "map", "frf", "optimise"];
+    const KINDS: [&str; 5] = ["sensitivity", "map", "frf", "optimise", "compare"];
     if let Some(k) = kind {
         if !KINDS.contains(&k) {
             bail!(
@@ -430,6 +527,8 @@ fn kind_of(study: &Path, kind: Option<&str>) -> Result<String> {
         Ok("sensitivity".into())
     } else if table.contains_key("frf") {
         Ok("frf".into())
+    } else if table.contains_key("variant") {
+        Ok("compare".into())
     } else {
         bail!(
             "{}: give --kind map or --kind optimise (the file could be run by either); sharded studies are {SHARDABLE}",

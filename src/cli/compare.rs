@@ -1,7 +1,8 @@
 //! `vamp compare`: named variants of a design, each optionally re-optimised,
 //! run, analysed and ranked.
 
-use super::common::{open_journal, pool, progress};
+use super::cluster::Variants;
+use super::common::{open_journal, open_journal_whole, pool, progress};
 use anyhow::{Context, Result};
 use std::path::Path;
 use std::time::Instant;
@@ -17,17 +18,44 @@ pub struct CompareArgs {
     pub quiet: bool,
 }
 
+/// A variant's journal: a shard's own (the variant belongs to it), or one
+/// that a merge answers from without simulating.
+fn open_named_journal_for(dir: &Path, resume: bool, share: Variants) -> Result<Journal> {
+    match share {
+        Variants::All { merge: false } => open_journal(dir, resume),
+        Variants::Shard { .. } => open_journal_whole(dir, resume),
+        Variants::All { merge: true } => {
+            if !dir.join("journal.jsonl").exists() {
+                anyhow::bail!(
+                    "{} holds no journal: the shard that owns this variant has not run",
+                    dir.display()
+                );
+            }
+            let j = open_journal_whole(dir, true)?;
+            j.set_mode(vamp::study::journal::Mode::Merge);
+            Ok(j)
+        }
+    }
+}
+
 /// Run `vamp compare`.
 pub fn compare(file: &Path, out: &Path, args: &CompareArgs) -> Result<()> {
     let start = Instant::now();
-    let (spec, models) = compare::load(file)?;
+    let (mut spec, mut models) = compare::load(file)?;
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    // a shard re-optimises its share of the variants, each into its own journal
+    let share = super::cluster::variants(out, spec.reoptimise.is_some())?;
+    let owned: Vec<bool> = (0..spec.variants.len()).map(|i| share.owns(i)).collect();
+    let mut keep = owned.iter();
+    models.retain(|_| *keep.next().unwrap_or(&false));
+    let mut keep = owned.iter();
+    spec.variants.retain(|_| *keep.next().unwrap_or(&false));
     // every journal is opened before anything runs, so a refusal comes first
     let journals: Vec<Option<Journal>> = spec
         .variants
         .iter()
         .map(|v| match spec.reoptimise {
-            Some(_) => open_journal(&out.join(&v.name), args.resume).map(Some),
+            Some(_) => open_named_journal_for(&out.join(&v.name), args.resume, share).map(Some),
             None => Ok(None),
         })
         .collect::<Result<_>>()?;
@@ -35,6 +63,23 @@ pub fn compare(file: &Path, out: &Path, args: &CompareArgs) -> Result<()> {
     let pb = progress(compare::run::planned_evaluations(&spec), args.quiet);
     let done = pool.install(|| compare::run(&spec, &models, &journals, &pb))?;
     pb.finish_and_clear();
+    match share {
+        Variants::Shard { index, count } => {
+            let names: Vec<&str> = spec.variants.iter().map(|v| v.name.as_str()).collect();
+            let what = format!("re-optimised {}", names.join(", "));
+            return super::cluster::shard_done(out, index, count, &what);
+        }
+        Variants::All { merge: true } => {
+            let named: Vec<(&str, &Journal)> = spec
+                .variants
+                .iter()
+                .zip(&journals)
+                .filter_map(|(v, j)| j.as_ref().map(|j| (v.name.as_str(), j)))
+                .collect();
+            super::cluster::check_merged(&named)?;
+        }
+        Variants::All { merge: false } => {}
+    }
     let ran = start.elapsed().as_secs_f64();
     let outcomes: Vec<Outcome> = done.iter().map(|d| d.outcome.clone()).collect();
     let order = ranking(&outcomes);
