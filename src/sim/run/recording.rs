@@ -1,0 +1,109 @@
+//! Recording of the uniform output grid: the rows of the time series, the
+//! energy audit and the rating scores, from the dense state at each output time.
+
+use super::stepper::Driver;
+use crate::sim::system::Probe;
+
+/// What the output grid records of one state.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Recorded {
+    /// Total energy E, J.
+    pub(super) total: f64,
+    /// A
+    current: f64,
+    /// rad/s
+    generator_speed: f64,
+    /// Beam energy E_b, J.
+    beam: f64,
+    /// rad
+    phi: [f64; 2],
+}
+
+impl Driver {
+    pub(super) fn reserve(&mut self) {
+        let s = &mut self.series;
+        for v in [
+            &mut s.t,
+            &mut s.w_attach,
+            &mut s.phi1,
+            &mut s.phi2,
+            &mut s.current,
+            &mut s.l2,
+            &mut s.beam_energy,
+            &mut s.reach_margin,
+        ] {
+            v.reserve(self.n_out);
+        }
+    }
+
+    /// Total energy and what the output grid records at a state.
+    pub(super) fn total_energy(&self, y: &[f64], pr: &Probe, t: f64) -> Recorded {
+        let arm = self.system.controller.arm(t);
+        let eb = self.system.beam_energy(y);
+        match self.system.observe(pr, &arm) {
+            Ok(it) => Recorded {
+                total: eb
+                    + it.kinetic
+                    + it.potential
+                    + it.capacitor
+                    + self.system.beam_weight_potential(y)
+                    + 0.5 * self.inductance * it.current * it.current,
+                current: it.current,
+                generator_speed: it.generator_speed,
+                beam: eb,
+                phi: it.placement.phi,
+            },
+            Err(_) => Recorded {
+                total: f64::NAN,
+                current: f64::NAN,
+                generator_speed: f64::NAN,
+                beam: eb,
+                phi: [f64::NAN; 2],
+            },
+        }
+    }
+
+    pub(super) fn record(&mut self, t: f64, y_at: Option<&[f64]>, pr: &Probe) {
+        let y_owned;
+        let y = match y_at {
+            Some(y) => y,
+            None => {
+                y_owned = self.y.clone();
+                &y_owned
+            }
+        };
+        let rec = self.total_energy(y, pr, t);
+        let a = self.system.layout.audit;
+        let residual = self.total0 - rec.total - y[a] - y[a + 1] - y[a + 3] + y[a + 2] + y[a + 4];
+        if residual.is_finite() {
+            self.audit_max = self.audit_max.max(residual.abs());
+        }
+        self.max_work = self.max_work.max(y[a + 4].abs());
+        self.max_energy = self.max_energy.max(rec.total.abs());
+        let arm = self.system.controller.arm(t);
+        if arm.l2_dot != 0.0 {
+            // the actuator's power needs the accelerations: the full interaction
+            let full = self.system.probe(t, y);
+            if let Ok(it) = self.system.interact(&full, &arm) {
+                self.peak_actuator_power = self.peak_actuator_power.max(it.actuator_power.abs());
+            }
+        }
+        let tr = &self.system.transmission;
+        let margin = tr.margin(tr.reach([self.system.x_a, pr.w]), arm.l2);
+        let current = rec.current;
+        self.peak_current = self.peak_current.max(current.abs());
+        self.sum_current2 += current * current;
+        self.peak_joint_speed = self.peak_joint_speed.max(rec.generator_speed.abs());
+        let power = (self.system.generator.k_phi * rec.generator_speed * current).abs();
+        self.peak_generator_power = self.peak_generator_power.max(power);
+        let s = &mut self.series;
+        s.t.push(t);
+        s.w_attach.push(pr.w);
+        s.phi1.push(rec.phi[0]);
+        s.phi2.push(rec.phi[1]);
+        s.current.push(current);
+        s.l2.push(arm.l2);
+        s.beam_energy.push(rec.beam);
+        s.reach_margin.push(margin);
+    }
+}

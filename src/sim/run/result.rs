@@ -1,0 +1,194 @@
+//! What a run produces and how it can fail: the status, the output grid,
+//! the summary of scores and statistics, and the run options.
+
+use crate::config::ConfigError;
+use crate::model::beam::BeamError;
+use serde::Serialize;
+
+/// Why a run could not be set up (bad input). A run that fails once it is
+/// under way is not an error: it ends with status `limit` or `diverged`.
+#[derive(Debug, Clone, thiserror::Error, PartialEq)]
+pub enum SimError {
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    #[error(transparent)]
+    Beam(#[from] BeamError),
+    #[error("{0}")]
+    Setup(String),
+}
+
+/// How a run ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Status {
+    /// Reached the end time.
+    Ok,
+    /// The reach margin fell below `simulation.limit_tolerance`: an impact, a failed design.
+    Limit,
+    /// The integration broke down (non-finite state, step size underflow, step budget).
+    Diverged,
+    /// Stopped by the caller's wall-clock limit (`RunOptions::wall_limit_s`):
+    /// says nothing about the design, and a study never records it as a
+    /// result (a resume runs it again).
+    Timeout,
+}
+
+impl Status {
+    /// The status as the outputs spell it: "ok", "limit", "diverged", "timeout".
+    pub fn name(self) -> &'static str {
+        match self {
+            Status::Ok => "ok",
+            Status::Limit => "limit",
+            Status::Diverged => "diverged",
+            Status::Timeout => "timeout",
+        }
+    }
+}
+
+/// The uniform output grid, one entry per row of `timeseries.csv`.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct TimeSeries {
+    /// s
+    pub t: Vec<f64>,
+    /// m
+    pub w_attach: Vec<f64>,
+    /// rad
+    pub phi1: Vec<f64>,
+    /// rad
+    pub phi2: Vec<f64>,
+    /// A
+    pub current: Vec<f64>,
+    /// m
+    pub l2: Vec<f64>,
+    /// J
+    pub beam_energy: Vec<f64>,
+    /// m
+    pub reach_margin: Vec<f64>,
+}
+
+impl TimeSeries {
+    /// The CSV header that `vamp simulate` writes.
+    pub const HEADER: [&'static str; 8] = [
+        "t",
+        "w_attach",
+        "phi1",
+        "phi2",
+        "current",
+        "l2",
+        "beam_energy",
+        "reach_margin",
+    ];
+
+    /// Number of rows.
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+
+    /// Whether there are no rows.
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+
+    /// Row `k` in header order.
+    pub fn row(&self, k: usize) -> [f64; 8] {
+        [
+            self.t[k],
+            self.w_attach[k],
+            self.phi1[k],
+            self.phi2[k],
+            self.current[k],
+            self.l2[k],
+            self.beam_energy[k],
+            self.reach_margin[k],
+        ]
+    }
+}
+
+/// What a run reports besides its time series (`summary.json`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Summary {
+    pub status: Status,
+    /// Time the hard limit was reached, s (null unless status is "limit").
+    pub limit_time: Option<f64>,
+    /// Why the run did not reach its end time, in words.
+    pub reason: Option<String>,
+    /// 1/s (null if fewer than two points in the window)
+    pub decay_rate_energy: Option<f64>,
+    /// 1/s (null if fewer than two peaks in the window)
+    pub decay_rate_envelope: Option<f64>,
+    /// s (null when the beam starts at rest)
+    pub settling_time: Option<f64>,
+    /// Least reach margin over the whole run, m (null for the gear, which has no limit).
+    #[serde(serialize_with = "finite_or_null")]
+    pub min_reach_margin: f64,
+    /// Arm-2 length at the end, m.
+    pub final_l2: f64,
+    /// Largest |E(0) - E(t) - D_s - D_j - D_f + W_a + W_f| over the output
+    /// grid, as a fraction of E(0) (of max |W_f| + max E when E(0) = 0).
+    pub energy_audit_residual: f64,
+    /// Initial total energy E(0), J.
+    pub initial_energy_j: f64,
+    /// Structural loss D_s at the end, J.
+    pub structural_loss_j: f64,
+    /// Joule loss D_j at the end, J.
+    pub joule_loss_j: f64,
+    /// Actuator work W_a at the end, J.
+    pub actuator_work_j: f64,
+    /// Friction loss D_f at the end, J.
+    pub friction_loss_j: f64,
+    /// Work of the harmonic force W_f at the end, J.
+    pub excitation_work_j: f64,
+    /// Largest |I| on the output grid, A.
+    pub peak_current_a: f64,
+    /// sqrt(mean I^2) over the output grid, A.
+    pub rms_current_a: f64,
+    /// Largest |k_phi omega_g I| on the output grid, W.
+    pub peak_generator_power_w: f64,
+    /// Largest |omega_g| of the generator's joint on the output grid, rad/s.
+    pub peak_joint_speed_rad_s: f64,
+    /// Largest |P_a| of the arm-length drive on the output grid, W.
+    pub peak_actuator_power_w: f64,
+    /// Half the peak-to-peak of w_a over the last excitation.steady_window of the run, m.
+    pub steady_amplitude_m: f64,
+    /// Total shortening of arm 2, m.
+    pub l2_travel_m: f64,
+    /// Start times of the arm-length ramps, s.
+    pub ramp_starts: Vec<f64>,
+    /// End of the fitting window t_w, s.
+    pub fit_window_end: f64,
+    /// Peaks of |w_a| used by the envelope fit.
+    pub envelope_peaks: usize,
+    /// Accepted integrator steps.
+    pub steps: usize,
+    /// Rejected integrator steps.
+    pub rejected_steps: usize,
+    /// Right-hand-side evaluations (not counting Jacobian differences).
+    pub rhs_evaluations: usize,
+    /// Simulated time actually run, s.
+    pub end_time: f64,
+    /// Wall-clock time of the run, s.
+    pub wall_time_s: f64,
+}
+
+/// Infinite values (the gear's reach margin) are written as JSON null.
+fn finite_or_null<S: serde::Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
+    if v.is_finite() {
+        s.serialize_f64(*v)
+    } else {
+        s.serialize_none()
+    }
+}
+
+/// A finished run.
+#[derive(Debug, Clone)]
+pub struct Run {
+    pub series: TimeSeries,
+    pub summary: Summary,
+}
+
+/// Options that are not part of the model (they do not change the physics).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct RunOptions {
+    /// Stop with status "timeout" after this much wall time, s.
+    pub wall_limit_s: Option<f64>,
+}
