@@ -153,27 +153,56 @@ impl Rodas {
             *k = du + h * D[0] * ft;
         }
         sys.solve(&mut self.k[0]);
-        // stages 2..6: u_s = y + sum_j a_sj k_j (stage 6: u_5 + k_5)
+        // stages 2..6: u_s = y + sum_j a_sj k_j (stage 6: u_5 + k_5); each
+        // combination is one pass over the states, its terms added in the
+        // order of the stages
         for s in 1..6 {
-            if s < 5 {
-                self.u.copy_from_slice(y);
-                for j in 0..s {
-                    axpy(A[s - 1][j], &self.k[j], &mut self.u);
-                }
-            } else {
-                axpy(1.0, &self.k[4], &mut self.u);
+            let (done, rest) = self.k.split_at_mut(s);
+            let ks = &mut rest[0];
+            match s {
+                1 => lincomb(&mut self.u, y, [A[0][0]], [&done[0]]),
+                2 => lincomb(&mut self.u, y, [A[1][0], A[1][1]], [&done[0], &done[1]]),
+                3 => lincomb(
+                    &mut self.u,
+                    y,
+                    [A[2][0], A[2][1], A[2][2]],
+                    [&done[0], &done[1], &done[2]],
+                ),
+                4 => lincomb(
+                    &mut self.u,
+                    y,
+                    A[3],
+                    [&done[0], &done[1], &done[2], &done[3]],
+                ),
+                _ => axpy(1.0, &done[4], &mut self.u),
             }
             let ts = if s < 4 { t + C[s - 1] * h } else { t + h };
             sys.rhs(ts, &self.u, &mut self.du)?;
             self.evaluations += 1;
-            let (done, rest) = self.k.split_at_mut(s);
-            let ks = &mut rest[0];
-            ks.copy_from_slice(&self.du);
-            if s < 4 {
-                axpy(h * D[s], &self.dfdt, ks);
-            }
-            for (j, kj) in done.iter().enumerate() {
-                axpy(CC[s - 1][j] / h, kj, ks);
+            let c = |j: usize| CC[s - 1][j] / h;
+            let hd = if s < 4 { Some(h * D[s]) } else { None };
+            let du = &self.du;
+            match (s, hd) {
+                (1, Some(d)) => lincomb(ks, du, [d, c(0)], [&self.dfdt, &done[0]]),
+                (2, Some(d)) => lincomb(ks, du, [d, c(0), c(1)], [&self.dfdt, &done[0], &done[1]]),
+                (3, Some(d)) => lincomb(
+                    ks,
+                    du,
+                    [d, c(0), c(1), c(2)],
+                    [&self.dfdt, &done[0], &done[1], &done[2]],
+                ),
+                (4, _) => lincomb(
+                    ks,
+                    du,
+                    [c(0), c(1), c(2), c(3)],
+                    [&done[0], &done[1], &done[2], &done[3]],
+                ),
+                _ => lincomb(
+                    ks,
+                    du,
+                    [c(0), c(1), c(2), c(3), c(4)],
+                    [&done[0], &done[1], &done[2], &done[3], &done[4]],
+                ),
             }
             sys.solve(ks);
         }
@@ -186,11 +215,16 @@ impl Rodas {
             err += e * e;
         }
         let [d2, d3] = &mut self.dense;
-        d2.iter_mut().for_each(|v| *v = 0.0);
-        d3.iter_mut().for_each(|v| *v = 0.0);
-        for j in 0..5 {
-            axpy(H2[j], &self.k[j], d2);
-            axpy(H3[j], &self.k[j], d3);
+        let [k0, k1, k2, k3, k4, _] = &self.k;
+        let ks = [&k0[..n], &k1[..n], &k2[..n], &k3[..n], &k4[..n]];
+        for (i, (a, b)) in d2[..n].iter_mut().zip(d3[..n].iter_mut()).enumerate() {
+            let (mut s2, mut s3) = (0.0, 0.0);
+            for j in 0..5 {
+                s2 += H2[j] * ks[j][i];
+                s3 += H3[j] * ks[j][i];
+            }
+            *a = s2;
+            *b = s3;
         }
         let err = (err / sys.error_states() as f64).sqrt();
         if err.is_finite() && self.y1.iter().all(|v| v.is_finite()) {
@@ -198,6 +232,22 @@ impl Rodas {
         } else {
             Err(OutsideDomain)
         }
+    }
+}
+
+/// `out = base + sum_j a_j x_j`, the terms added in order (the same
+/// rounding as a sequence of [`axpy`] calls), in one pass.
+#[inline]
+fn lincomb<const M: usize>(out: &mut [f64], base: &[f64], a: [f64; M], x: [&[f64]; M]) {
+    let n = out.len();
+    let base = &base[..n];
+    let x: [&[f64]; M] = std::array::from_fn(|j| &x[j][..n]);
+    for (i, (o, b)) in out.iter_mut().zip(base).enumerate() {
+        let mut acc = *b;
+        for j in 0..M {
+            acc += a[j] * x[j][i];
+        }
+        *o = acc;
     }
 }
 

@@ -313,11 +313,16 @@ impl Coupled {
         let n = self.layout.n;
         let (eta, nu) = (&v[..n], &v[n..2 * n]);
         let mut pr = Probe::default();
-        for k in 0..n {
-            let (e, w, u) = (eta[k], nu[k], self.u[k]);
+        let modes = eta
+            .iter()
+            .zip(nu)
+            .zip(&self.u[..n])
+            .zip(&self.damp[..n])
+            .zip(&self.omega2[..n]);
+        for ((((&e, &w), &u), &dk), &w2) in modes {
             pr.w += u * e;
             pr.wd += u * w;
-            pr.p -= u * (self.damp[k] * w + self.omega2[k] * e);
+            pr.p -= u * (dk * w + w2 * e);
         }
         for j in 0..self.layout.electrical {
             pr.e[j] = v[2 * n + j];
@@ -534,8 +539,11 @@ impl Coupled {
     /// Beam energy `q'^T M q' / 2 + q^T K q / 2` of a state, J.
     pub fn beam_energy(&self, y: &[f64]) -> f64 {
         let n = self.layout.n;
-        (0..n)
-            .map(|k| 0.5 * (y[n + k] * y[n + k] + self.omega2[k] * y[k] * y[k]))
+        y[..n]
+            .iter()
+            .zip(&y[n..2 * n])
+            .zip(&self.omega2[..n])
+            .map(|((&e, &v), &w2)| 0.5 * (v * v + w2 * e * e))
             .sum()
     }
 
@@ -561,19 +569,38 @@ impl StiffSystem for Coupled {
         let mut pr = Probe::default();
         let mut ps = 0.0;
         let mut we = 0.0;
-        for k in 0..n {
-            let (e, v, u) = (eta[k], nu[k], self.u[k]);
-            let mut acc = self.fg[k] - self.damp[k] * v - self.omega2[k] * e;
-            if let Some(f) = &self.forcing {
-                acc += f.ue[k] * fe;
-                we += f.ue[k] * v;
+        d_eta.copy_from_slice(nu);
+        let modes = eta
+            .iter()
+            .zip(nu)
+            .zip(d_nu.iter_mut())
+            .zip(&self.u[..n])
+            .zip(&self.fg[..n])
+            .zip(&self.damp[..n])
+            .zip(&self.omega2[..n]);
+        match &self.forcing {
+            None => {
+                for ((((((&e, &v), an), &u), &g), &dk), &w2) in modes {
+                    let acc = g - dk * v - w2 * e;
+                    *an = acc;
+                    pr.w += u * e;
+                    pr.wd += u * v;
+                    pr.p += u * acc;
+                    ps += dk * v * v;
+                }
             }
-            d_eta[k] = v;
-            d_nu[k] = acc;
-            pr.w += u * e;
-            pr.wd += u * v;
-            pr.p += u * acc;
-            ps += self.damp[k] * v * v;
+            Some(f) => {
+                for (((((((&e, &v), an), &u), &g), &dk), &w2), &ue) in modes.zip(&f.ue[..n]) {
+                    let mut acc = g - dk * v - w2 * e;
+                    acc += ue * fe;
+                    we += ue * v;
+                    *an = acc;
+                    pr.w += u * e;
+                    pr.wd += u * v;
+                    pr.p += u * acc;
+                    ps += dk * v * v;
+                }
+            }
         }
         let ne = self.layout.electrical;
         for j in 0..ne {
@@ -649,35 +676,46 @@ impl StiffSystem for Coupled {
         let jac = &mut self.jac;
         jac.sigma = sigma;
         jac.dz = dz;
-        for k in 0..n {
+        let nu_now = &y[n..2 * n];
+        for ((g, &dk), &v) in jac.nu[..n].iter_mut().zip(&self.damp[..n]).zip(nu_now) {
             // 2 D nu: the gradient of the structural loss rate sum d nu^2
-            jac.nu[k] = 2.0 * self.damp[k] * y[n + k];
-            jac.fe[k] = self.forcing.as_ref().map_or(0.0, |f| f.ue[k] * fe_now);
+            *g = 2.0 * dk * v;
+        }
+        match &self.forcing {
+            Some(f) => {
+                for (g, &ue) in jac.fe[..n].iter_mut().zip(&f.ue[..n]) {
+                    *g = ue * fe_now;
+                }
+            }
+            None => jac.fe[..n].iter_mut().for_each(|g| *g = 0.0),
         }
         let mut cy = [[0.0; 3]; NZ];
-        for k in 0..n {
-            let det = sigma * (sigma + self.damp[k]) + self.omega2[k];
-            jac.blocks[k] = [
-                (sigma + self.damp[k]) / det,
-                1.0 / det,
-                -self.omega2[k] / det,
-                sigma / det,
-            ];
-            let xe = self.u[k] / det;
-            let xn = sigma * self.u[k] / det;
-            jac.ycol[k] = xe;
-            jac.ycol[n + k] = xn;
-            let u = self.u[k];
+        let (ycol_e, ycol_n) = jac.ycol.split_at_mut(n);
+        let modes = jac.blocks[..n]
+            .iter_mut()
+            .zip(ycol_e.iter_mut())
+            .zip(ycol_n[..n].iter_mut())
+            .zip(&self.u[..n])
+            .zip(&self.damp[..n])
+            .zip(&self.omega2[..n]);
+        for (((((blk, ye), yn), &u), &dk), &w2) in modes {
+            let det = sigma * (sigma + dk) + w2;
+            *blk = [(sigma + dk) / det, 1.0 / det, -w2 / det, sigma / det];
+            let xe = u / det;
+            let xn = sigma * u / det;
+            *ye = xe;
+            *yn = xn;
             cy[0][0] += u * xe;
             cy[1][0] += u * xn;
-            cy[2][0] += u * (-self.damp[k] * xn - self.omega2[k] * xe);
+            cy[2][0] += u * (-dk * xn - w2 * xe);
         }
         for j in 0..ne {
             cy[3 + j][1 + j] = 1.0 / sigma;
         }
         jac.cy = cy;
-        jac.nu_y = (0..n).map(|k| jac.nu[k] * jac.ycol[n + k]).sum();
-        jac.fe_y = (0..n).map(|k| jac.fe[k] * jac.ycol[n + k]).sum();
+        let yn = &jac.ycol[n..2 * n];
+        jac.nu_y = jac.nu[..n].iter().zip(yn).map(|(a, b)| a * b).sum();
+        jac.fe_y = jac.fe[..n].iter().zip(yn).map(|(a, b)| a * b).sum();
         // S = I - G (C Y), G = dz rows of the coupling inputs, padded to 3 x 3
         let mut smat = nalgebra::Matrix3::<f64>::identity();
         for r in 0..nb {
@@ -706,19 +744,35 @@ impl StiffSystem for Coupled {
         let mut cx = [0.0; NZ];
         let mut ds = 0.0;
         let mut dw = 0.0;
-        for k in 0..n {
-            let [a, b, c, d] = jac.blocks[k];
-            let (be, bn) = (x[k], x[n + k]);
-            let xe = a * be + b * bn;
-            let xn = c * be + d * bn;
-            x[k] = xe;
-            x[n + k] = xn;
-            let u = self.u[k];
-            cx[0] += u * xe;
-            cx[1] += u * xn;
-            cx[2] -= u * (self.damp[k] * xn + self.omega2[k] * xe);
-            ds += jac.nu[k] * xn;
-            dw += jac.fe[k] * xn;
+        {
+            // zipped slices of one length: no bounds checks in the loop
+            let (xe_all, rest) = x.split_at_mut(n);
+            let xn_all = &mut rest[..n];
+            let modes = xe_all
+                .iter_mut()
+                .zip(xn_all.iter_mut())
+                .zip(&jac.blocks[..n])
+                .zip(&self.u[..n])
+                .zip(&self.damp[..n])
+                .zip(&self.omega2[..n])
+                .zip(&jac.nu[..n]);
+            for ((((((pe, pn), blk), &u), &dk), &w2), &nuk) in modes {
+                let [a, b, c, d] = *blk;
+                let (be, bn) = (*pe, *pn);
+                let xe = a * be + b * bn;
+                let xn = c * be + d * bn;
+                *pe = xe;
+                *pn = xn;
+                cx[0] += u * xe;
+                cx[1] += u * xn;
+                cx[2] -= u * (dk * xn + w2 * xe);
+                ds += nuk * xn;
+            }
+            if self.forcing.is_some() {
+                for (fk, xn) in jac.fe[..n].iter().zip(xn_all.iter()) {
+                    dw += fk * xn;
+                }
+            }
         }
         for j in 0..ne {
             x[2 * n + j] /= sigma;
@@ -734,8 +788,8 @@ impl StiffSystem for Coupled {
         let corr: [f64; 3] = std::array::from_fn(|r| {
             jac.s_inv[r][0] * v[0] + jac.s_inv[r][1] * v[1] + jac.s_inv[r][2] * v[2]
         });
-        for i in 0..2 * n {
-            x[i] += jac.ycol[i] * corr[0];
+        for (xi, yi) in x[..2 * n].iter_mut().zip(&jac.ycol[..2 * n]) {
+            *xi += yi * corr[0];
         }
         for j in 0..ne {
             x[2 * n + j] += corr[1 + j] / sigma;
