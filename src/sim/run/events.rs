@@ -84,8 +84,15 @@ impl Driver {
             self.ydense.copy_from_slice(y1);
             return;
         }
-        for i in 0..self.ydense.len() {
-            self.ydense[i] = dense_value(self.y[i], y1[i], d2[i], d3[i], theta);
+        let n = self.ydense.len();
+        let states = self.ydense[..n]
+            .iter_mut()
+            .zip(&self.y[..n])
+            .zip(&y1[..n])
+            .zip(&d2[..n])
+            .zip(&d3[..n]);
+        for ((((o, &a), &b), &c), &d) in states {
+            *o = dense_value(a, b, c, d, theta);
         }
     }
 
@@ -230,8 +237,17 @@ impl Driver {
         } else {
             std::mem::swap(&mut self.y, &mut self.rodas.y1);
             self.t = t1;
-            self.flush_negligible();
-            self.pr = self.system.probe(self.t, &self.y);
+            self.pr = if self.flush_negligible() {
+                self.system.probe(self.t, &self.y)
+            } else {
+                // the step's end, unchanged: its functionals were taken for the dense output
+                Probe {
+                    w: dp[0].y1,
+                    wd: dp[1].y1,
+                    p: dp[2].y1,
+                    e: [dp[3].y1, dp[4].y1],
+                }
+            };
         }
         if self.y.iter().any(|v| !v.is_finite()) {
             self.fail(

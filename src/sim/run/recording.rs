@@ -2,6 +2,7 @@
 //! energy audit and the rating scores, from the dense state at each output time.
 
 use super::stepper::Driver;
+use crate::control::ArmState;
 use crate::sim::system::Probe;
 
 /// What the output grid records of one state.
@@ -38,15 +39,25 @@ impl Driver {
 
     /// Total energy and what the output grid records at a state.
     pub(super) fn total_energy(&self, y: &[f64], pr: &Probe, t: f64) -> Recorded {
-        let arm = self.system.controller.arm(t);
+        self.total_energy_at(y, pr, &self.system.controller.arm(t))
+    }
+
+    /// [`Driver::total_energy`] with the arm's state at that time given.
+    fn total_energy_at(&self, y: &[f64], pr: &Probe, arm: &ArmState) -> Recorded {
         let eb = self.system.beam_energy(y);
-        match self.system.observe(pr, &arm) {
+        // the weight's potential is identically zero without gravity
+        let weight = if self.system.gravity != 0.0 {
+            self.system.beam_weight_potential(y)
+        } else {
+            0.0
+        };
+        match self.system.observe(pr, arm) {
             Ok(it) => Recorded {
                 total: eb
                     + it.kinetic
                     + it.potential
                     + it.capacitor
-                    + self.system.beam_weight_potential(y)
+                    + weight
                     + 0.5 * self.inductance * it.current * it.current,
                 current: it.current,
                 generator_speed: it.generator_speed,
@@ -72,7 +83,8 @@ impl Driver {
                 &y_owned
             }
         };
-        let rec = self.total_energy(y, pr, t);
+        let arm = self.system.controller.arm(t);
+        let rec = self.total_energy_at(y, pr, &arm);
         let a = self.system.layout.audit;
         let residual = self.total0 - rec.total - y[a] - y[a + 1] - y[a + 3] + y[a + 2] + y[a + 4];
         if residual.is_finite() {
@@ -80,7 +92,6 @@ impl Driver {
         }
         self.max_work = self.max_work.max(y[a + 4].abs());
         self.max_energy = self.max_energy.max(rec.total.abs());
-        let arm = self.system.controller.arm(t);
         if arm.l2_dot != 0.0 {
             // the actuator's power needs the accelerations: the full interaction
             let full = self.system.probe(t, y);

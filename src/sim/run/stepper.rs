@@ -250,13 +250,18 @@ impl Driver {
     /// a fraction of a second when nothing re-excites it, and subnormal
     /// arithmetic is two orders of magnitude slower; the change is far below
     /// any tolerance.
-    pub(super) fn flush_negligible(&mut self) {
+    /// Returns whether any state was changed.
+    pub(super) fn flush_negligible(&mut self) -> bool {
         let scale = self.system.error_scale();
         let below = StepControl::DEFAULT.flush_below;
+        let mut changed = false;
         for (v, s) in self.y.iter_mut().zip(scale) {
             if v.abs() < below * s {
+                // -0.0 becomes +0.0 too
+                changed |= v.to_bits() != 0;
                 *v = 0.0;
             }
         }
+        changed
     }
 }
