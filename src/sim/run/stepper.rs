@@ -265,3 +265,27 @@ impl Driver {
         changed
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::StepControl;
+
+    /// The step ratio is the classical `safety err^(-1/4)` inside its
+    /// bounds: a step at exactly the allowed error shrinks by the safety
+    /// factor, a smaller error grows the step, a larger one shrinks it,
+    /// and neither beyond the bounds.
+    #[test]
+    fn step_ratio_follows_the_error_within_bounds() {
+        let c = StepControl::DEFAULT;
+        assert!((c.factor(1.0) - c.safety).abs() < 1e-15);
+        assert!((c.factor(1.0 / 16.0) - 2.0 * c.safety).abs() < 1e-12);
+        assert_eq!(c.factor(0.0), c.grow_max);
+        assert_eq!(c.factor(1e6), c.shrink_min);
+        let mut last = f64::INFINITY;
+        for k in -12..12 {
+            let f = c.factor(2f64.powi(k));
+            assert!(f <= last && (c.shrink_min..=c.grow_max).contains(&f));
+            last = f;
+        }
+    }
+}
