@@ -352,9 +352,9 @@ impl Coupled {
             _ => pr.get(k).abs().max(1e-6),
         };
         let mut dz = [[0.0; NZ]; NOUT];
-        let base = self.interact(pr, arm).map_err(|_| OutsideDomain)?;
-        dz[0][2] = base.d_dp[0];
-        dz[4][2] = base.d_dp[1];
+        let d_dp = self.p_sensitivity(pr, arm)?;
+        dz[0][2] = d_dp[0];
+        dz[4][2] = d_dp[1];
         for k in (0..self.jac.nz).filter(|&k| k != 2) {
             let h = 6.0e-6 * typical(k);
             let mut a = *pr;
@@ -368,6 +368,45 @@ impl Coupled {
             }
         }
         Ok(dz)
+    }
+
+    /// [`Interaction::d_dp`] alone: for the dyad, from its pose, rates and
+    /// mass matrix without the joint angles and forces that
+    /// [`Coupled::interact`] also forms (the same operations, so the same
+    /// numbers); the gear's through the full interaction.
+    fn p_sensitivity(&self, pr: &Probe, arm: &ArmState) -> Result<[f64; 2], OutsideDomain> {
+        let tr = &self.transmission;
+        let placement = match tr {
+            Transmission::Dyad(d) => {
+                let pose = d
+                    .pose([self.x_a, pr.w], arm.l2)
+                    .map_err(|_| OutsideDomain)?;
+                Placement {
+                    phi: [0.0; 2],
+                    reach: pose.reach,
+                    pose: Some(pose),
+                }
+            }
+            Transmission::Gear(_) => {
+                return Ok(self.interact(pr, arm).map_err(|_| OutsideDomain)?.d_dp);
+            }
+        };
+        let gen = &self.generator;
+        let rates = tr.rates(&placement, pr.wd, arm);
+        let md = tr.mass_matrix(&placement, gen.joint, gen.rotor_inertia);
+        let g = rates.g;
+        let mg = [
+            md[0][0] * g[0] + md[0][1] * g[1],
+            md[1][0] * g[0] + md[1][1] * g[1],
+        ];
+        let added_mass = g[0] * mg[0] + g[1] * mg[1];
+        let dwdd_dp = 1.0 / (1.0 + added_mass * self.s);
+        let dpa_dp = if arm.l2_dot != 0.0 {
+            tr.length_force(&placement, &rates, mg) * arm.l2_dot * dwdd_dp
+        } else {
+            0.0
+        };
+        Ok([-added_mass * dwdd_dp, dpa_dp])
     }
 
     /// The dense Jacobian of the mechanical and electrical states
