@@ -2,51 +2,21 @@
 //! with the baselines marked, the hypervolume and the knee design.
 
 use super::common::{open_journal, pool, progress};
-use super::optimise::{design_json, OptimiseArgs};
+use super::optimise::OptimiseArgs;
 use anyhow::Result;
 use serde_json::json;
 use std::path::Path;
 use std::time::Instant;
 use vamp::report::evaluations::write_evaluations;
-use vamp::report::plot::{colours, write_figure, Figure, Line, Panel, Stroke};
+use vamp::report::front::{front_figure, unit_of};
+use vamp::report::optimise::design_json;
+use vamp::report::plot::write_figure;
 use vamp::study::evaluate::{Evaluator, Record};
-use vamp::study::mixed::relaxed_point;
-use vamp::study::pareto::{self, Member, Nsga2, VectorCost};
+use vamp::study::front::FrontCost;
+use vamp::study::pareto::{self, Member, Nsga2};
 use vamp::study::spec::{Sense, SCORES};
 use vamp::study::StudySpec;
 use vamp::Model;
-
-/// The study's designs as NSGA-II sees them: the relaxed encoding of the
-/// mixed space, objectives negated where maximised.
-struct FrontCost<'a> {
-    ev: &'a Evaluator<'a>,
-    senses: Vec<Sense>,
-}
-
-impl VectorCost for FrontCost<'_> {
-    fn evaluate(&self, seq: usize, unit: &[f64]) -> (Vec<f64>, f64) {
-        let e = self
-            .ev
-            .evaluate_point(0, seq, &relaxed_point(&self.ev.space, unit));
-        minimised(&e, &self.senses)
-    }
-}
-
-/// The objectives of an evaluation in minimised form, and its violation.
-fn minimised(e: &vamp::study::Evaluation, senses: &[Sense]) -> (Vec<f64>, f64) {
-    let obj: Vec<f64> = e
-        .objectives
-        .iter()
-        .zip(senses)
-        .map(|(v, s)| match (v, s) {
-            (Some(x), Sense::Maximise) => -x,
-            (Some(x), Sense::Minimise) => *x,
-            (None, _) => f64::INFINITY,
-        })
-        .collect();
-    let violation = if e.feasible { 0.0 } else { e.cost.max(1e-9) };
-    (obj, violation)
-}
 
 /// Run a multi-objective study.
 pub fn front(spec: &StudySpec, base: &Model, out: &Path, args: &OptimiseArgs) -> Result<()> {
@@ -141,7 +111,7 @@ pub fn front(spec: &StudySpec, base: &Model, out: &Path, args: &OptimiseArgs) ->
         let model = ev
             .model_at_point(&Evaluator::point_of(&k.eval))
             .map_err(anyhow::Error::msg)?;
-        super::optimise::write_design(
+        vamp::report::optimise::write_design(
             &out.join("knee.toml"),
             &format!("knee design of the front of study `{}`", spec.study.name),
             &model,
@@ -201,84 +171,4 @@ pub fn front(spec: &StudySpec, base: &Model, out: &Path, args: &OptimiseArgs) ->
     );
     crate::outln!("results in {}", out.display());
     Ok(())
-}
-
-fn unit_of(score: &str) -> &'static str {
-    SCORES
-        .iter()
-        .find(|(n, _)| *n == score)
-        .map_or("", |(_, u)| u)
-}
-
-#[allow(clippy::too_many_arguments)]
-fn front_figure(
-    spec: &StudySpec,
-    scores: &[String],
-    senses: &[Sense],
-    pts: &[Vec<f64>],
-    all: &[Member],
-    knee: Option<usize>,
-    baselines: &[vamp::study::baselines::Baseline],
-) -> Figure {
-    let un = |v: f64, k: usize| if senses[k] == Sense::Maximise { -v } else { v };
-    let pairs: Vec<(usize, usize)> = if scores.len() == 2 {
-        vec![(0, 1)]
-    } else {
-        vec![(0, 1), (0, 2), (1, 2)]
-    };
-    let feasible: Vec<&Member> = all.iter().filter(|m| m.violation == 0.0).collect();
-    let panels = pairs
-        .iter()
-        .map(|&(a, b)| {
-            let label = |k: usize| format!("{} ({})", scores[k], unit_of(&scores[k]));
-            let mut lines = vec![
-                Line::new(
-                    Some("feasible designs"),
-                    feasible.iter().map(|m| un(m.objectives[a], a)).collect(),
-                    feasible.iter().map(|m| un(m.objectives[b], b)).collect(),
-                    colours::GREY,
-                )
-                .styled(Stroke::Markers, 1),
-                Line::new(
-                    Some("front"),
-                    pts.iter().map(|p| un(p[a], a)).collect(),
-                    pts.iter().map(|p| un(p[b], b)).collect(),
-                    colours::BLUE,
-                )
-                .styled(Stroke::Markers, 3),
-            ];
-            if let Some(k) = knee {
-                lines.push(
-                    Line::new(
-                        Some("knee"),
-                        vec![un(all[k].objectives[a], a)],
-                        vec![un(all[k].objectives[b], b)],
-                        colours::RED,
-                    )
-                    .styled(Stroke::Markers, 6),
-                );
-            }
-            let (bx, by): (Vec<f64>, Vec<f64>) = baselines
-                .iter()
-                .filter(|bl| bl.evaluation.feasible)
-                .filter_map(|bl| {
-                    let o = &bl.evaluation.objectives;
-                    Some((o.get(a).copied().flatten()?, o.get(b).copied().flatten()?))
-                })
-                .unzip();
-            if !bx.is_empty() {
-                lines.push(
-                    Line::new(Some("baselines"), bx, by, colours::ORANGE)
-                        .styled(Stroke::Markers, 5),
-                );
-            }
-            Panel::new(
-                &format!("{} against {}", scores[b], scores[a]),
-                &label(a),
-                &label(b),
-                lines,
-            )
-        })
-        .collect();
-    Figure::column(&format!("{}: trade-off front", spec.study.name), panels)
 }

@@ -8,11 +8,11 @@ use std::path::Path;
 use std::sync::Mutex;
 use std::time::Instant;
 use vamp::report::evaluations::write_evaluations;
-use vamp::report::plot::{write_figure, Figure, Line, Panel};
+use vamp::report::plot::write_figure;
 use vamp::sim::simulate;
 use vamp::study::evaluate::{Evaluator, Record};
+use vamp::study::optimise;
 use vamp::study::spec::{Sense, SCORES};
-use vamp::study::{optimise, StudySpec};
 
 /// Options of `vamp optimise` besides the study file.
 #[derive(Debug, Clone, Default)]
@@ -36,7 +36,9 @@ pub fn optimise(study: &Path, out: &Path, args: &OptimiseArgs) -> Result<()> {
     if let Some(s) = args.seed {
         spec.study.seed = s;
     }
-    gear_margin_note(&spec, &base);
+    if let Some(note) = optimise::gear_margin_note(&spec, &base) {
+        eprintln!("{note}");
+    }
     if spec.objective.scores.is_some() {
         return super::front::front(&spec, &base, out, args);
     }
@@ -138,7 +140,7 @@ pub fn optimise(study: &Path, out: &Path, args: &OptimiseArgs) -> Result<()> {
                 "dimensions": cs.dimensions,
                 "budget": cs.budget,
                 "best": b.as_ref().map(|e| json!({
-                    "variables": design_json(&ev, e),
+                    "variables": vamp::report::optimise::design_json(&ev, e),
                     "objective": e.objective,
                     "scores": e.scores,
                 })),
@@ -150,7 +152,7 @@ pub fn optimise(study: &Path, out: &Path, args: &OptimiseArgs) -> Result<()> {
         let point = Evaluator::point_of(&b.eval);
         let model = ev.model_at_point(&point).map_err(anyhow::Error::msg)?;
         report["best"] = json!({
-            "variables": design_json(&ev, &b.eval),
+            "variables": vamp::report::optimise::design_json(&ev, &b.eval),
             "objective": b.eval.objective,
             "objective_nominal": b.eval.nominal,
             "objective_robust": b.eval.robust,
@@ -159,16 +161,24 @@ pub fn optimise(study: &Path, out: &Path, args: &OptimiseArgs) -> Result<()> {
             "evaluation": { "stream": b.stream, "seq": b.seq },
         });
         report["model"] = serde_json::to_value(&model)?;
-        write_design(
+        vamp::report::optimise::write_design(
             &out.join("best.toml"),
             &format!("best design of study `{}`", spec.study.name),
             &model,
         )?;
         let run = simulate(&model)?;
-        write_figure(out, "best_vs_base", &comparison(&base_run, &run))?;
+        write_figure(
+            out,
+            "best_vs_base",
+            &vamp::report::optimise::comparison(&base_run, &run),
+        )?;
         best_run = Some(run);
     }
-    write_figure(out, "convergence", &convergence(&spec, &records))?;
+    write_figure(
+        out,
+        "convergence",
+        &vamp::report::optimise::convergence(&spec, &records),
+    )?;
     vamp::report::files::write_json(&out.join("best.json"), &report, Some(spec.study.seed))?;
     let stats = json!({
         "wall_time_s": wall,
@@ -238,139 +248,4 @@ pub fn optimise(study: &Path, out: &Path, args: &OptimiseArgs) -> Result<()> {
     }
     crate::outln!("results in {}", out.display());
     Ok(())
-}
-
-/// A reach-margin constraint on a study that can choose the gear: say that
-/// the gear meets it trivially (it has no reach limit).
-pub fn gear_margin_note(spec: &StudySpec, base: &vamp::Model) {
-    let gear_possible = base.is_gear()
-        || spec.variables.iter().any(|v| {
-            v.key == "mechanism.kind" && v.options().iter().any(|c| c.as_str() == Some("gear"))
-        });
-    if gear_possible
-        && spec
-            .constraints
-            .iter()
-            .any(|c| c.score == "min_reach_margin")
-    {
-        eprintln!(
-            "note: the min_reach_margin constraint is met trivially by the gear, which has no reach limit; it binds only the dyad"
-        );
-    }
-}
-
-/// A design as a model file that `vamp simulate --config` reruns, with a
-/// comment saying what it is.
-pub fn write_design(path: &Path, what: &str, model: &vamp::Model) -> Result<()> {
-    vamp::report::files::write_atomic(
-        path,
-        format!(
-            "# {what} (vamp optimise); rerun with\n# vamp simulate --config {}\n{}",
-            path.display(),
-            model.to_toml_string()
-        ),
-    )
-}
-
-/// A design's variables as JSON: numbers, choices as their values, inactive ones left out.
-pub fn design_json(ev: &Evaluator<'_>, e: &vamp::study::Evaluation) -> serde_json::Value {
-    let p = Evaluator::point_of(e);
-    let mut m = serde_json::Map::new();
-    for (i, v) in ev.space.variables.iter().enumerate() {
-        match p.levels[i] {
-            vamp::study::space::Level::Number if v.integer => {
-                m.insert(v.key.clone(), json!(p.values[i].round() as i64));
-            }
-            vamp::study::space::Level::Number => {
-                m.insert(v.key.clone(), json!(p.values[i]));
-            }
-            vamp::study::space::Level::Choice(k) => {
-                m.insert(
-                    v.key.clone(),
-                    serde_json::to_value(&v.options()[k]).unwrap_or(serde_json::Value::Null),
-                );
-            }
-            vamp::study::space::Level::Inactive => {}
-        }
-    }
-    serde_json::Value::Object(m)
-}
-
-/// Best feasible objective against evaluations.
-fn convergence(spec: &StudySpec, records: &[Record]) -> Figure {
-    let (mut x, mut y, mut px, mut py) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-    let mut best: Option<f64> = None;
-    for (i, r) in records.iter().enumerate() {
-        if let Some(v) = r.eval.objective {
-            px.push((i + 1) as f64);
-            py.push(v);
-            best = Some(match (best, spec.objective.sense) {
-                (None, _) => v,
-                (Some(b), Sense::Maximise) => b.max(v),
-                (Some(b), Sense::Minimise) => b.min(v),
-            });
-        }
-        if let Some(b) = best {
-            x.push((i + 1) as f64);
-            y.push(b);
-        }
-    }
-    let unit = SCORES
-        .iter()
-        .find(|(n, _)| *n == spec.objective.score)
-        .map_or("", |(_, u)| u);
-    let label = format!("{} ({unit})", spec.objective.score);
-    use vamp::report::plot::{colours as palette, Stroke};
-    Figure::column(
-        &format!("{}: convergence", spec.study.name),
-        vec![Panel::new(
-            "best feasible objective so far",
-            "evaluation",
-            &label,
-            vec![
-                Line::new(Some("feasible evaluations"), px, py, palette::GREY)
-                    .styled(Stroke::Markers, 2),
-                Line::new(Some("best so far"), x, y, palette::BLUE),
-            ],
-        )],
-    )
-}
-
-/// The best design's response beside the base design's.
-fn comparison(base: &vamp::Run, best: &vamp::Run) -> Figure {
-    use vamp::report::plot::colours as palette;
-    let two = |f: fn(&vamp::sim::TimeSeries) -> &Vec<f64>| {
-        vec![
-            Line::new(
-                Some("base design"),
-                base.series.t.clone(),
-                f(&base.series).clone(),
-                palette::GREY,
-            ),
-            Line::new(
-                Some("best design"),
-                best.series.t.clone(),
-                f(&best.series).clone(),
-                palette::BLUE,
-            ),
-        ]
-    };
-    Figure::column(
-        "best design against the base design",
-        vec![
-            Panel::new(
-                "attachment-node displacement",
-                "time t (s)",
-                "w_attach (m)",
-                two(|s| &s.w_attach),
-            ),
-            Panel::new(
-                "joint-1 angle",
-                "time t (s)",
-                "phi1 (rad)",
-                two(|s| &s.phi1),
-            ),
-            Panel::new("arm-2 length", "time t (s)", "l2 (m)", two(|s| &s.l2)),
-        ],
-    )
 }

@@ -9,6 +9,7 @@ pub mod evaluations;
 pub mod files;
 pub mod format;
 pub mod frf;
+pub mod front;
 pub mod heatmap;
 pub mod map;
 pub mod optimise;

@@ -11,6 +11,7 @@ pub mod calibrate;
 pub mod compare;
 pub mod evaluate;
 pub mod frf;
+pub mod front;
 pub mod journal;
 pub mod map;
 pub mod mixed;

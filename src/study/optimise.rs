@@ -15,7 +15,8 @@
 
 use super::evaluate::{Evaluator, Record};
 use super::mixed::MixedSearch;
-use super::spec::{Method, Optimiser};
+use super::spec::{Method, Optimiser, StudySpec};
+use crate::config::Model;
 use argmin::core::{CostFunction, Error, Executor, SendAlias, SyncAlias};
 use argmin::solver::brent::BrentOpt;
 use argmin::solver::goldensectionsearch::GoldenSectionSearch;
@@ -283,4 +284,21 @@ pub fn best(records: &[Record]) -> Option<&Record> {
         .iter()
         .filter(|r| r.eval.feasible)
         .min_by(|a, b| a.eval.cost.total_cmp(&b.eval.cost))
+}
+
+/// A reach-margin constraint on a study that can choose the gear: the
+/// note that the gear meets it trivially (it has no reach limit).
+pub fn gear_margin_note(spec: &StudySpec, base: &Model) -> Option<&'static str> {
+    let gear_possible = base.is_gear()
+        || spec.variables.iter().any(|v| {
+            v.key == "mechanism.kind" && v.options().iter().any(|c| c.as_str() == Some("gear"))
+        });
+    (gear_possible
+        && spec
+            .constraints
+            .iter()
+            .any(|c| c.score == "min_reach_margin"))
+    .then_some(
+        "note: the min_reach_margin constraint is met trivially by the gear, which has no reach limit; it binds only the dyad",
+    )
 }
