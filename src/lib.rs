@@ -9,6 +9,14 @@
 //! them in [`study::paper`]) and the files and figures they write
 //! ([`report`]). The command line (`vamp`) is the binary around them.
 //!
+//! Every study kind has an entry point that returns a typed result and a
+//! writer for its files: [`study::thresholds::run`] and
+//! [`report::thresholds::write`], [`study::calibrate::run`],
+//! [`study::compare::run`], [`study::sensitivity::run::run`] and
+//! [`study::paper::run`], each with its `report::<kind>` module. They run on
+//! the current rayon pool and tell a [`Progress`] how far they have got
+//! (`&()` listens to nothing); `examples/` shows two of them.
+//!
 //! ```
 //! let model = vamp::cases::case("inertial-resistor").unwrap()
 //!     .with_overrides(&["simulation.duration=0.5"]).unwrap();
@@ -29,3 +37,4 @@ pub mod study;
 
 pub use config::Model;
 pub use sim::{simulate, Run, SimError, Status};
+pub use study::progress::Progress;

@@ -40,6 +40,8 @@ pub struct Calibrator<'a> {
     log: Mutex<Vec<OuterRecord>>,
     done: Mutex<HashMap<String, Arc<OnceLock<OuterEval>>>>,
     observer: Option<Observer<'a>>,
+    /// What went wrong on the way without stopping the study.
+    warnings: Mutex<Vec<String>>,
 }
 
 impl<'a> Calibrator<'a> {
@@ -91,6 +93,7 @@ impl<'a> Calibrator<'a> {
             log: Mutex::new(Vec::new()),
             done: Mutex::new(HashMap::new()),
             observer: None,
+            warnings: Mutex::new(Vec::new()),
         })
     }
 
@@ -148,10 +151,10 @@ impl<'a> Calibrator<'a> {
                 }
                 if let Some(j) = self.outer {
                     if let Err(err) = j.append(&e.to_evaluation()) {
-                        eprintln!(
+                        self.warnings.lock().expect("warnings lock").push(format!(
                             "warning: could not write the journal {}: {err}",
                             j.path().display()
-                        );
+                        ));
                     }
                 }
                 e
@@ -313,6 +316,12 @@ impl<'a> Calibrator<'a> {
             simulations: sims + self.cases.len(),
             wall_time_s: start.elapsed().as_secs_f64(),
         }
+    }
+
+    /// The warnings so far (a journal that could not be written), for
+    /// the caller to show.
+    pub fn warnings(&self) -> Vec<String> {
+        self.warnings.lock().expect("warnings lock").clone()
     }
 
     /// Every outer evaluation so far, in request order.

@@ -148,5 +148,6 @@ pub fn run(
         outer_evaluations: all.len(),
         reused,
         simulations,
+        warnings: calibrator.warnings(),
     })
 }
