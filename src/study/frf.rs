@@ -9,7 +9,7 @@
 
 use super::evaluate::{Evaluation, Evaluator};
 use super::space::Point;
-use super::spec::{Base, Objective, Robust, StudyInfo, StudySpec, Variable};
+use super::spec::{in_file, read_file, Base, Objective, Robust, StudyInfo, StudySpec, Variable};
 use crate::config::{bad, ConfigError, Model};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -180,16 +180,12 @@ pub fn run(ev: &Evaluator<'_>, freqs: &[f64]) -> Vec<FrfPoint> {
 /// evaluator runs, and its base design.
 pub fn load(study: &Path) -> anyhow::Result<(FrfStudy, StudySpec, Model)> {
     use anyhow::Context as _;
-    let text = std::fs::read_to_string(study)
-        .with_context(|| format!("cannot read study file {}", study.display()))?;
-    let fs: FrfStudy = crate::config::from_toml_str(&text)
-        .with_context(|| format!("in study file {}", study.display()))?;
-    fs.validate()
-        .with_context(|| format!("in study file {}", study.display()))?;
+    let fs: FrfStudy = read_file(study, "study", crate::config::from_toml_str)?;
+    fs.validate().with_context(|| in_file("study", study))?;
     let spec = fs.as_spec();
     let dir = study.parent().unwrap_or(Path::new("."));
     let base = spec
         .base_model(dir)
-        .with_context(|| format!("in study file {}", study.display()))?;
+        .with_context(|| in_file("study", study))?;
     Ok((fs, spec, base))
 }

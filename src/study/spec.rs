@@ -630,16 +630,12 @@ pub fn validate_variables(variables: &[Variable], what: &str) -> Result<(), Conf
 /// Read and check a study file.
 pub fn load(path: &Path) -> anyhow::Result<(StudySpec, Model)> {
     use anyhow::Context;
-    let text = std::fs::read_to_string(path)
-        .with_context(|| format!("cannot read study file {}", path.display()))?;
-    let spec = StudySpec::from_toml_str(&text)
-        .with_context(|| format!("in study file {}", path.display()))?;
-    spec.validate()
-        .with_context(|| format!("in study file {}", path.display()))?;
+    let spec = read_file(path, "study", StudySpec::from_toml_str)?;
+    spec.validate().with_context(|| in_file("study", path))?;
     let dir = path.parent().unwrap_or(Path::new("."));
     let base = spec
         .base_model(dir)
-        .with_context(|| format!("in study file {}", path.display()))?;
+        .with_context(|| in_file("study", path))?;
     Ok((spec, base))
 }
 
@@ -653,4 +649,22 @@ pub fn overlay_file(base: &Model, path: &Path) -> anyhow::Result<Model> {
         .map_err(|e: toml::de::Error| ConfigError::Parse(format!("{}: {e}", path.display())))?;
     base.overlay(file)
         .with_context(|| format!("in model file {}", path.display()))
+}
+
+/// Read and parse a study-like file (`kind`: "study" or "comparison"),
+/// naming the file in any error.
+pub fn read_file<T>(
+    path: &Path,
+    kind: &str,
+    parse: impl FnOnce(&str) -> Result<T, ConfigError>,
+) -> anyhow::Result<T> {
+    use anyhow::Context as _;
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("cannot read {kind} file {}", path.display()))?;
+    parse(&text).with_context(|| in_file(kind, path))
+}
+
+/// The context of a problem found in a study-like file.
+pub fn in_file(kind: &str, path: &Path) -> String {
+    format!("in {kind} file {}", path.display())
 }

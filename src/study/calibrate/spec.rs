@@ -4,7 +4,9 @@
 
 use crate::cases::CASES;
 use crate::config::{bad, ConfigError, Model};
-use crate::study::spec::{Base, EvaluationSettings, Optimiser, StudyInfo, Variable};
+use crate::study::spec::{
+    in_file, read_file, Base, EvaluationSettings, Optimiser, StudyInfo, Variable,
+};
 use crate::study::thresholds::{
     check_key, mechanism_models, parse_toml, MechanismEntry, Tuning, THRESHOLD_KEY,
 };
@@ -185,12 +187,7 @@ impl CalibrationStudy {
 /// Read and check a calibration study; returns it with each mechanism's control model.
 pub fn load(path: &Path) -> anyhow::Result<(CalibrationStudy, Vec<Model>)> {
     use anyhow::Context;
-    let text = std::fs::read_to_string(path)
-        .with_context(|| format!("cannot read study file {}", path.display()))?;
-    let spec = CalibrationStudy::from_toml_str(&text)
-        .with_context(|| format!("in study file {}", path.display()))?;
-    let models = spec
-        .validate()
-        .with_context(|| format!("in study file {}", path.display()))?;
+    let spec = read_file(path, "study", CalibrationStudy::from_toml_str)?;
+    let models = spec.validate().with_context(|| in_file("study", path))?;
     Ok((spec, models))
 }

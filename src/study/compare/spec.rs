@@ -3,7 +3,8 @@
 
 use crate::config::{bad, ConfigError, Model};
 use crate::study::spec::{
-    Base, Constraint, EvaluationSettings, Objective, Optimiser, StudyInfo, StudySpec, Variable,
+    in_file, read_file, Base, Constraint, EvaluationSettings, Objective, Optimiser, StudyInfo,
+    StudySpec, Variable,
 };
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -229,15 +230,12 @@ impl ComparisonSpec {
 /// Read and check a comparison file: the spec and every variant's model.
 pub fn load(path: &Path) -> anyhow::Result<(ComparisonSpec, Vec<Model>)> {
     use anyhow::Context;
-    let text = std::fs::read_to_string(path)
-        .with_context(|| format!("cannot read comparison file {}", path.display()))?;
-    let spec = ComparisonSpec::from_toml_str(&text)
-        .with_context(|| format!("in comparison file {}", path.display()))?;
+    let spec = read_file(path, "comparison", ComparisonSpec::from_toml_str)?;
     spec.validate()
-        .with_context(|| format!("in comparison file {}", path.display()))?;
+        .with_context(|| in_file("comparison", path))?;
     let dir = path.parent().unwrap_or(Path::new("."));
     let models = spec
         .models(dir)
-        .with_context(|| format!("in comparison file {}", path.display()))?;
+        .with_context(|| in_file("comparison", path))?;
     Ok((spec, models))
 }

@@ -5,8 +5,8 @@
 use crate::cases;
 use crate::config::{bad, ConfigError, ControllerKind, Model};
 use crate::study::spec::{
-    Base, EvaluationSettings, Method, Objective, Optimiser, Robust, Sense, StudyInfo, StudySpec,
-    Variable,
+    in_file, read_file, Base, EvaluationSettings, Method, Objective, Optimiser, Robust, Sense,
+    StudyInfo, StudySpec, Variable,
 };
 
 use serde::{Deserialize, Serialize};
@@ -421,13 +421,8 @@ impl ThresholdStudy {
 /// Read and check a threshold study; returns it with each mechanism's model.
 pub fn load(path: &Path) -> anyhow::Result<(ThresholdStudy, Vec<Model>)> {
     use anyhow::Context;
-    let text = std::fs::read_to_string(path)
-        .with_context(|| format!("cannot read study file {}", path.display()))?;
-    let spec = ThresholdStudy::from_toml_str(&text)
-        .with_context(|| format!("in study file {}", path.display()))?;
-    let models = spec
-        .validate()
-        .with_context(|| format!("in study file {}", path.display()))?;
+    let spec = read_file(path, "study", ThresholdStudy::from_toml_str)?;
+    let models = spec.validate().with_context(|| in_file("study", path))?;
     Ok((spec, models))
 }
 
