@@ -393,11 +393,18 @@ fn small_force_steady_amplitude_matches_the_linear_frequency_response() {
         let sim = run.summary.steady_amplitude_m;
         let lin = linear_frf(&m, f) * force;
         // the library's frequency response is the same solve
-        let (lib, _) = vamp::sim::modal::frequency_response(&m, f).unwrap();
+        let (lib, lib_current) = vamp::sim::modal::frequency_response(&m, f).unwrap();
         assert!(((lib - lin) / lin).abs() < 1e-9, "library {lib} vs {lin}");
         assert!(
             ((sim - lin) / lin).abs() < 2e-3,
             "{name} {extra:?} at {f} Hz: simulated {sim} m, linear {lin} m"
+        );
+        // the steady current amplitude against the linear one
+        let sim_current = run.summary.steady_current_a;
+        assert!(lib_current > 0.0);
+        assert!(
+            ((sim_current - lib_current) / lib_current).abs() < 2e-3,
+            "{name} {extra:?} at {f} Hz: simulated {sim_current} A, linear {lib_current} A"
         );
         assert!(run.summary.excitation_work_j > 0.0);
     }

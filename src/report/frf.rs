@@ -31,6 +31,7 @@ pub fn write(
         "steady_amplitude_m (m), simulated",
         "linear_amplitude (m)",
         "linear_current (A)",
+        "steady_current_a (A), simulated",
         "peak_current_a (A), whole run",
         "final_l2 (m)",
         "excitation_work_j (J)",
@@ -43,6 +44,7 @@ pub fn write(
             f(score(p, "steady_amplitude_m")),
             f(p.linear_amplitude_m),
             f(p.linear_current_a),
+            f(score(p, "steady_current_a")),
             f(score(p, "peak_current_a")),
             f(score(p, "final_l2")),
             f(score(p, "excitation_work_j")),
@@ -109,11 +111,19 @@ pub fn write(
                         false,
                     ),
                     line(
+                        "simulated steady amplitude",
+                        ok.iter()
+                            .filter_map(|p| Some((p.frequency_hz, score(p, "steady_current_a")?)))
+                            .collect(),
+                        colours::RED,
+                        true,
+                    ),
+                    line(
                         "simulated peak over the run",
                         ok.iter()
                             .filter_map(|p| Some((p.frequency_hz, score(p, "peak_current_a")?)))
                             .collect(),
-                        colours::RED,
+                        colours::ORANGE,
                         true,
                     ),
                 ],

@@ -14,7 +14,7 @@ pub struct Score {
 }
 
 /// Every score, in the order the tables list them.
-pub const TABLE: [Score; 16] = [
+pub const TABLE: [Score; 17] = [
     Score {
         name: "decay_rate_energy",
         unit: "1/s",
@@ -85,6 +85,11 @@ pub const TABLE: [Score; 16] = [
         name: "steady_amplitude_m",
         unit: "m",
         of: |s| Some(s.steady_amplitude_m),
+    },
+    Score {
+        name: "steady_current_a",
+        unit: "A",
+        of: |s| Some(s.steady_current_a),
     },
     Score {
         name: "l2_travel_m",

@@ -372,7 +372,7 @@ pub struct StudySpec {
 }
 
 /// Scores a study can optimise or constrain, with their units.
-pub const SCORES: [(&str, &str); 16] = super::score::NAMES_AND_UNITS;
+pub const SCORES: [(&str, &str); super::score::TABLE.len()] = super::score::NAMES_AND_UNITS;
 
 fn check_score(key: &str, name: &str) -> Result<(), ConfigError> {
     if SCORES.iter().any(|(s, _)| *s == name) {

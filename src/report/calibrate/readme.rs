@@ -438,7 +438,7 @@ pub fn readme(report: &CalibrationReport, convergence: &str, slices: &str, sweep
          - **Claims**: the five of MODEL.md section 8 as `vamp paper` checks them, on the six \
          cases run at the set (the control cases at the paper's thresholds){gain}.\n\
          - **Mismatch**: `sum_i d_i / {tol} + {w} * sum_j s_j`, with `s_j` each claim's \
-         shortfall (0 when it holds; see `src/study/calibrate.rs`).\n\
+         shortfall (0 when it holds; see `src/study/calibrate/`).\n\
          - **Reproduces the paper**: every `d_i <= {tol}` rad and every claim and check holds.\n\
          - Files: `calibration.json` (everything), `evaluations.csv` (one row per set the \
          optimiser tried), `journal.jsonl` (every threshold evaluation) and `outer/journal.jsonl` \

@@ -137,6 +137,7 @@ pub fn simulate_with(model: &Model, opts: RunOptions) -> Result<Run, SimError> {
         peak_joint_speed_rad_s: drv.peak_joint_speed,
         peak_actuator_power_w: drv.peak_actuator_power,
         steady_amplitude_m: steady_amplitude(&series.t, &series.w_attach, window),
+        steady_current_a: steady_amplitude(&series.t, &series.current, window),
         l2_travel_m: model.mechanism.l2 - final_l2,
         ramp_starts: drv.system.controller.ramp_starts().to_vec(),
         fit_window_end: sc.window_end,

@@ -150,6 +150,9 @@ pub struct Summary {
     pub peak_actuator_power_w: f64,
     /// Half the peak-to-peak of w_a over the last excitation.steady_window of the run, m.
     pub steady_amplitude_m: f64,
+    /// Half the peak-to-peak of the current over the same window, A (0 on an
+    /// open circuit): the steady current amplitude under a harmonic force.
+    pub steady_current_a: f64,
     /// Total shortening of arm 2, m.
     pub l2_travel_m: f64,
     /// Start times of the arm-length ramps, s.
