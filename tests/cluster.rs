@@ -140,6 +140,43 @@ sense = "maximise"
 method = "golden-section"
 "#;
 
+const THRESHOLDS: &str = r#"
+[study]
+name = "thresholds-shards"
+seed = 7
+
+[base]
+set = ["generator.resistance=10.0", "simulation.duration=3.0"]
+
+[[mechanism]]
+name = "inertia-free"
+case = "inertia-free-control"
+paper = 0.16
+
+[[mechanism]]
+name = "inertial"
+case = "inertial-control"
+paper = 0.12
+
+[tuning]
+min = 0.02
+max = 0.50
+coarse = 7
+budget = 4
+method = "brent"
+
+[robust]
+amplitude_factors = [0.95, 1.05]
+jitter = 0.01
+
+[sweep]
+points = 9
+
+[[assumption]]
+key = "generator.k_phi"
+values = [0.75, 1.0, 1.25]
+"#;
+
 const MAP_ARGS: [&str; 6] = [
     "--x",
     "generator.resistance",
@@ -369,6 +406,22 @@ fn a_comparison_split_by_variant_merges_to_the_single_process_comparison() {
 }
 
 #[test]
+fn a_threshold_study_split_by_job_merges_to_the_single_process_study() {
+    let (one, sh) = pair("thresholds", "thresholds.toml", THRESHOLDS);
+    let args = ["thresholds", "thresholds.toml", "--out", "out", "--quiet"];
+    ok_in(&one, &args);
+    for k in 1..=3 {
+        let shard = format!("{k}/3");
+        let mut a = args.to_vec();
+        a.extend(["--shard", &shard]);
+        ok_in(&sh, &a);
+        assert!(!sh.join("out/thresholds.json").exists());
+    }
+    ok_in(&sh, &["merge", "out", "--quiet"]);
+    assert_same_files(&one.join("out"), &sh.join("out"), 4);
+}
+
+#[test]
 fn a_merge_of_a_comparison_names_the_shard_that_has_not_run() {
     let d = tmp("compare-missing");
     study(&d, "compare.toml", COMPARE);
@@ -454,8 +507,8 @@ fn studies_whose_evaluations_depend_on_each_other_refuse_shards() {
     let d = tmp("refuse");
     let out = d.join("out");
     let (code, _, err) = vamp(&[
-        "thresholds",
-        "studies/paper-thresholds.toml",
+        "calibrate",
+        "studies/paper-calibration.toml",
         "--out",
         out.to_str().unwrap(),
         "--shard",

@@ -47,7 +47,7 @@ fn set_role(r: Role) {
 }
 
 /// Commands whose evaluations can be split into shards, for messages.
-const SHARDABLE: &str = "`vamp sensitivity` (oat, morris, sobol), `vamp map`, `vamp frf`, `vamp optimise` with method nelder-mead (by start) and `vamp compare` with [reoptimise] (by variant)";
+const SHARDABLE: &str = "`vamp sensitivity` (oat, morris, sobol), `vamp map`, `vamp frf`, `vamp optimise` with method nelder-mead (by start), `vamp compare` with [reoptimise] (by variant) and `vamp thresholds` (by mechanism and assumption)";
 
 /// Parse `--shard K/N` and make this process that shard.
 pub fn set_shard(text: &str) -> Result<()> {
@@ -116,6 +116,9 @@ pub fn open_sharded(out: &Path, resume: bool, by: ShardBy) -> Result<Journal> {
             write_atomic(&path, text)?;
             let j = Journal::open(&path, true)?;
             j.set_mode(Mode::Merge);
+            if by == ShardBy::Job {
+                j.set_divided_by_job();
+            }
             Ok(j)
         }
     }
@@ -144,7 +147,7 @@ pub fn evaluated(journal: &Journal, out: &Path) -> Result<bool> {
                 let mut by_shard: BTreeMap<usize, usize> = BTreeMap::new();
                 for m in &missing {
                     *by_shard
-                        .entry(Shard::owner(plan.by(), plan.count, m.stream, &m.key))
+                        .entry(Shard::owner(plan.by(), plan.count, m.unit, &m.key))
                         .or_default() += 1;
                 }
                 let owners: Vec<String> = by_shard
@@ -280,10 +283,10 @@ pub struct Plan {
 
 impl Plan {
     fn by(&self) -> ShardBy {
-        if self.divide_by == "stream" {
-            ShardBy::Stream
-        } else {
-            ShardBy::Key
+        match self.divide_by.as_str() {
+            "stream" => ShardBy::Stream,
+            "job" => ShardBy::Job,
+            _ => ShardBy::Key,
         }
     }
 }
@@ -320,6 +323,7 @@ fn by_name(by: ShardBy) -> &'static str {
     match by {
         ShardBy::Key => "key",
         ShardBy::Stream => "stream",
+        ShardBy::Job => "job",
     }
 }
 
@@ -402,6 +406,8 @@ pub fn merge(dir: &Path, threads: Option<usize>, quiet: bool) -> Result<Vec<Stri
                 continue;
             }
             match owner.get(&e.key) {
+                // two jobs may ask for one design: the same record twice
+                Some(_) if plan.by() == ShardBy::Job => {}
                 Some(first) => duplicated
                     .entry(e.key.clone())
                     .or_insert_with(|| vec![*first])
@@ -508,7 +514,14 @@ pub struct SlurmArgs {
 
 /// The study command that runs a study file: from `--kind`, else from its tables.
 fn kind_of(study: &Path, kind: Option<&str>) -> Result<String> {
-    const KINDS: [&str; 5] = ["sensitivity", "map", "frf", "optimise", "compare"];
+    const KINDS: [&str; 6] = [
+        "sensitivity",
+        "map",
+        "frf",
+        "optimise",
+        "compare",
+        "thresholds",
+    ];
     if let Some(k) = kind {
         if !KINDS.contains(&k) {
             bail!(
@@ -529,6 +542,8 @@ fn kind_of(study: &Path, kind: Option<&str>) -> Result<String> {
         Ok("frf".into())
     } else if table.contains_key("variant") {
         Ok("compare".into())
+    } else if table.contains_key("sweep") && !table.contains_key("match") {
+        Ok("thresholds".into())
     } else {
         bail!(
             "{}: give --kind map or --kind optimise (the file could be run by either); sharded studies are {SHARDABLE}",

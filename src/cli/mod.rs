@@ -27,8 +27,8 @@ pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
     /// Run only shard K of N of a sampled study (sensitivity oat/morris/sobol,
-    /// map, frf, optimise with nelder-mead, compare with [reoptimise]); then
-    /// `vamp merge DIR`.
+    /// map, frf, optimise with nelder-mead, compare with [reoptimise],
+    /// thresholds); then `vamp merge DIR`.
     #[arg(long, global = true, value_name = "K/N")]
     pub shard: Option<String>,
 }
@@ -232,8 +232,8 @@ pub enum Command {
         /// Array tasks, one shard each.
         #[arg(long)]
         tasks: usize,
-        /// The study command: sensitivity, map, frf, optimise or compare
-        /// (all but map and optimise are read off the study file).
+        /// The study command: sensitivity, map, frf, optimise, compare or
+        /// thresholds (all but map and optimise are read off the study file).
         #[arg(long)]
         kind: Option<String>,
         /// Slurm partition.

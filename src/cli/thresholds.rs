@@ -7,6 +7,7 @@ use super::common::{open_journal, open_named_journal, pool, progress, update_tim
 use anyhow::Result;
 use std::path::Path;
 use vamp::report;
+use vamp::study::journal::ShardBy;
 use vamp::study::{calibrate as cal, thresholds as th};
 
 /// Options of `vamp thresholds` and `vamp calibrate` besides the study file.
@@ -20,7 +21,8 @@ pub struct StudyArgs {
 /// Run `vamp thresholds`.
 pub fn thresholds(study: &Path, out: &Path, args: &StudyArgs) -> Result<()> {
     let (spec, models) = th::load(study)?;
-    let journal = open_journal(out, args.resume)?;
+    // each mechanism's tuning, and each assumption's, is a job of its own
+    let journal = super::cluster::open_sharded(out, args.resume, ShardBy::Job)?;
     let pool = pool(args.threads)?;
     let pb = progress(
         th::run::planned_evaluations(&spec, models.len()),
@@ -28,6 +30,9 @@ pub fn thresholds(study: &Path, out: &Path, args: &StudyArgs) -> Result<()> {
     );
     let mut report = pool.install(|| th::run(&spec, &models, Some(&journal), &pb))?;
     pb.finish_and_clear();
+    if super::cluster::evaluated(&journal, out)? {
+        return Ok(());
+    }
     report.timing = update_timing(out, args.resume, report.wall_time_s, report.simulations)?;
     report::thresholds::write(out, &report)?;
     for line in report::thresholds::summary(&report) {

@@ -121,6 +121,9 @@ pub struct Evaluator<'a> {
     /// This run's evaluations by key: a design requested twice is simulated once.
     done: Mutex<HashMap<String, Shared>>,
     observer: Option<Observer<'a>>,
+    /// Which of a study's independent searches this evaluator serves (see
+    /// [`super::journal::ShardBy::Job`]).
+    job: usize,
 }
 
 impl<'a> Evaluator<'a> {
@@ -178,7 +181,15 @@ impl<'a> Evaluator<'a> {
             log: Mutex::new(Vec::new()),
             done: Mutex::new(HashMap::new()),
             observer: None,
+            job: 0,
         }
+    }
+
+    /// This evaluator serves job `job` of its study: with shards divided by
+    /// job, all of its evaluations belong to one shard.
+    pub fn for_job(mut self, job: usize) -> Self {
+        self.job = job;
+        self
     }
 
     /// Call `f` after every evaluation (progress display, live output).
@@ -298,8 +309,12 @@ impl<'a> Evaluator<'a> {
                 return (self.as_requested(e, p), true);
             }
         }
+        let unit = match mode {
+            Mode::Shard(s) if s.by == super::journal::ShardBy::Job => self.job,
+            _ => stream,
+        };
         if let Mode::Shard(shard) = mode {
-            if !shard.owns(stream, &key) {
+            if !shard.owns(unit, &key) {
                 let why = format!("left to another shard than {shard}");
                 return (self.unanswered(key, p, "skipped", why), false);
             }
@@ -321,6 +336,7 @@ impl<'a> Evaluator<'a> {
                     Some(e) => e.clone(),
                     None => {
                         j.note_missing(Missing {
+                            unit: if j.divided_by_job() { self.job } else { stream },
                             stream,
                             seq,
                             key: key.clone(),

@@ -34,6 +34,11 @@ pub enum ShardBy {
     Key,
     /// By optimiser stream: each independent start runs whole in one shard.
     Stream,
+    /// By job: each evaluator of a study with several independent searches
+    /// (a threshold tuning per mechanism and assumption) runs whole in one
+    /// shard. Two jobs may ask for the same design: it is then in both
+    /// shards' journals, the same record twice.
+    Job,
 }
 
 /// Shard `index` of `count` (1-based, as `--shard K/N` writes it).
@@ -62,14 +67,15 @@ impl Shard {
     /// The shard (1-based) of `count` that owns an evaluation.
     pub fn owner(by: ShardBy, count: usize, stream: usize, key: &str) -> usize {
         let unit = match by {
-            ShardBy::Stream => stream as u64,
+            ShardBy::Stream | ShardBy::Job => stream as u64,
             // the key is a hex SHA-256: its first 16 digits are uniform
             ShardBy::Key => u64::from_str_radix(key.get(..16).unwrap_or("0"), 16).unwrap_or(0),
         };
         (unit % count as u64) as usize + 1
     }
 
-    /// Whether this shard simulates the evaluation (`stream`, `key`).
+    /// Whether this shard simulates the evaluation (`stream`, `key`); for
+    /// [`ShardBy::Job`], `stream` is the evaluator's job.
     pub fn owns(&self, stream: usize, key: &str) -> bool {
         Shard::owner(self.by, self.count, stream, key) == self.index
     }
@@ -100,6 +106,8 @@ pub enum Mode {
 /// An evaluation a merge asked for and no shard journal held.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Missing {
+    /// What ownership was decided on: the stream, or the evaluator's job.
+    pub unit: usize,
     pub stream: usize,
     pub seq: usize,
     pub key: String,
@@ -116,6 +124,7 @@ pub struct Journal {
     answered: std::sync::atomic::AtomicUsize,
     mode: Mutex<Mode>,
     missing: Mutex<Vec<Missing>>,
+    by_job: std::sync::atomic::AtomicBool,
 }
 
 impl Journal {
@@ -142,6 +151,7 @@ impl Journal {
             answered: std::sync::atomic::AtomicUsize::new(0),
             mode: Mutex::new(Mode::Whole),
             missing: Mutex::new(Vec::new()),
+            by_job: std::sync::atomic::AtomicBool::new(false),
         })
     }
 
@@ -168,6 +178,17 @@ impl Journal {
     /// journal, then simulates its own follow-up work as a whole run.
     pub fn set_mode(&self, mode: Mode) {
         *self.mode.lock().expect("mode lock") = mode;
+    }
+
+    /// Whether a merge's shards were divided by job (set by the merge).
+    pub fn divided_by_job(&self) -> bool {
+        self.by_job.load(std::sync::atomic::Ordering::Relaxed)
+    }
+
+    /// Say that a merge's shards were divided by job.
+    pub fn set_divided_by_job(&self) {
+        self.by_job
+            .store(true, std::sync::atomic::Ordering::Relaxed);
     }
 
     /// Note an evaluation a merge needed and the journal lacks.

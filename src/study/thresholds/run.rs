@@ -151,9 +151,13 @@ pub fn run(
         counters.count(r);
     };
     let mut mechanisms = Vec::new();
-    for (entry, model) in spec.mechanisms.iter().zip(models) {
+    // job numbers (for shards divided by job): mechanism i is job i, the
+    // assumption combination c is job (mechanisms + c)
+    for (i, (entry, model)) in spec.mechanisms.iter().zip(models).enumerate() {
         progress.set_message(format!("{}: sweep and tuning", entry.name));
-        let ev = Evaluator::new(&inner, model.clone(), journal).with_observer(observe);
+        let ev = Evaluator::new(&inner, model.clone(), journal)
+            .with_observer(observe)
+            .for_job(i);
         let sweep = sweep_rows(&ev, &spec.sweep_grid(), model.controller.step);
         let (nominal, robust) = tune_both(&ev, spec, entry.paper);
         mechanisms.push(mechanism_result(
@@ -163,12 +167,15 @@ pub fn run(
     progress.set_message("assumption sweeps".into());
     let assumptions: Vec<AssumptionPoint> = combos
         .par_iter()
-        .map(|&(a, v, m)| -> Result<AssumptionPoint> {
+        .enumerate()
+        .map(|(c, &(a, v, m))| -> Result<AssumptionPoint> {
             let asm = &spec.assumptions[a];
             let value = asm.values[v];
             let entry = &spec.mechanisms[m];
             let base = models[m].with_overrides(&[format!("{}={value:?}", asm.key)])?;
-            let ev = Evaluator::new(&inner, base, journal).with_observer(observe);
+            let ev = Evaluator::new(&inner, base, journal)
+                .with_observer(observe)
+                .for_job(models.len() + c);
             let (nominal, robust) = tune_both(&ev, spec, entry.paper);
             Ok(AssumptionPoint {
                 key: asm.key.clone(),
