@@ -58,7 +58,7 @@ pub fn open_named_journal(dir: &Path, resume: bool) -> Result<Journal> {
 pub fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
     let mut b = rayon::ThreadPoolBuilder::new();
     // inside a Slurm job, the cores it was given
-    if let Some(t) = threads.map_or_else(super::cluster::default_threads, |t| Ok(Some(t)))? {
+    if let Some(t) = threads.map_or_else(super::slurm::default_threads, |t| Ok(Some(t)))? {
         if t == 0 {
             bail!("--threads = 0: give at least 1");
         }

@@ -11,6 +11,7 @@ pub mod optimise;
 pub mod output;
 pub mod paper;
 pub mod sensitivity;
+pub mod slurm;
 pub mod thresholds;
 
 use anyhow::{Context, Result};
@@ -358,7 +359,7 @@ pub fn run(cli: Cli) -> Result<()> {
             cpus_per_task,
             submit,
             args,
-        } => cluster::slurm(&cluster::SlurmArgs {
+        } => slurm::slurm(&slurm::SlurmArgs {
             study,
             out,
             kind,
