@@ -96,7 +96,7 @@ pub fn optimise(study: &Path, out: &Path, args: &OptimiseArgs) -> Result<()> {
     let failures = records.iter().filter(|r| !r.eval.feasible).count();
     let timeouts = records
         .iter()
-        .filter(|r| r.eval.status == "timeout")
+        .filter(|r| r.eval.status == vamp::study::evaluate::EvalStatus::Timeout)
         .count();
     let reused = records.iter().filter(|r| r.reused).count();
     let simulations: usize = records

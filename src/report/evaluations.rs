@@ -41,7 +41,7 @@ pub fn write_evaluations(path: &Path, spec: &StudySpec, records: &[Record]) -> R
             }
             _ => space.describe(i, &p),
         }));
-        row.push(e.status.clone());
+        row.push(e.status.to_string());
         row.push(e.feasible.to_string());
         row.push(csv_opt(e.objective));
         row.push(csv_opt(e.nominal));

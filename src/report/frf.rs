@@ -40,7 +40,7 @@ pub fn write(
     for p in points {
         w.write_record([
             format!("{:e}", p.frequency_hz),
-            p.evaluation.status.clone(),
+            p.evaluation.status.to_string(),
             f(score(p, "steady_amplitude_m")),
             f(p.linear_amplitude_m),
             f(p.linear_current_a),
@@ -58,7 +58,7 @@ pub fn write(
     )?;
     let ok: Vec<&frf::FrfPoint> = points
         .iter()
-        .filter(|p| p.evaluation.status == "ok")
+        .filter(|p| p.evaluation.status.is_ok())
         .collect();
     let line = |label: &str, ys: Vec<(f64, f64)>, c, markers: bool| {
         let (x, y): (Vec<f64>, Vec<f64>) = ys.into_iter().unzip();

@@ -69,7 +69,8 @@ pub fn write(out: &Path, view: &MapView) -> Result<()> {
             .map(|row| {
                 row.iter()
                     .map(|e| {
-                        (e.status == "ok")
+                        e.status
+                            .is_ok()
                             .then(|| e.scores.get(name).copied().flatten())
                             .flatten()
                     })
@@ -109,7 +110,7 @@ pub fn write(out: &Path, view: &MapView) -> Result<()> {
             let mut r = vec![
                 format!("{:e}", sim.x.values[i]),
                 format!("{:e}", sim.y.values[j]),
-                e.status.clone(),
+                e.status.to_string(),
                 e.feasible.to_string(),
                 e.objective.map(|v| format!("{v:e}")).unwrap_or_default(),
             ];

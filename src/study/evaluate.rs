@@ -33,6 +33,64 @@ use std::collections::{BTreeMap, HashMap};
 use std::sync::{Arc, Mutex, OnceLock};
 use std::time::Instant;
 
+/// What became of an evaluation, as the journal and every report spell it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum EvalStatus {
+    /// The nominal run ended at its end time.
+    Ok,
+    /// The nominal run hit the hard limit.
+    Limit,
+    /// The nominal run broke down.
+    Diverged,
+    /// The model rejected the design.
+    Invalid,
+    /// The nominal run or an ensemble member ran out of the study's
+    /// wall-clock limit: not a result, never journaled.
+    Timeout,
+    /// Left to another shard: not a result, never journaled.
+    Skipped,
+    /// A merge found it in no shard's journal: not a result, never journaled.
+    Missing,
+}
+
+impl EvalStatus {
+    /// The status as the outputs spell it.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            EvalStatus::Ok => "ok",
+            EvalStatus::Limit => "limit",
+            EvalStatus::Diverged => "diverged",
+            EvalStatus::Invalid => "invalid",
+            EvalStatus::Timeout => "timeout",
+            EvalStatus::Skipped => "skipped",
+            EvalStatus::Missing => "missing",
+        }
+    }
+
+    /// Whether the nominal run ended `ok`.
+    pub fn is_ok(self) -> bool {
+        self == EvalStatus::Ok
+    }
+}
+
+impl std::fmt::Display for EvalStatus {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl From<Status> for EvalStatus {
+    fn from(s: Status) -> EvalStatus {
+        match s {
+            Status::Ok => EvalStatus::Ok,
+            Status::Limit => EvalStatus::Limit,
+            Status::Diverged => EvalStatus::Diverged,
+            Status::Timeout => EvalStatus::Timeout,
+        }
+    }
+}
+
 /// One finished evaluation of a design, as the journal stores it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Evaluation {
@@ -44,10 +102,8 @@ pub struct Evaluation {
     /// How each entry of `values` is read (empty: all numbers).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub levels: Vec<Level>,
-    /// "ok", "limit", "diverged" or "invalid" (of the nominal run), or
-    /// "timeout" when the nominal run or an ensemble member ran out of the
-    /// study's wall-clock limit: not a result, never journaled.
-    pub status: String,
+    /// The nominal run's status, or why there is none (see [`EvalStatus`]).
+    pub status: EvalStatus,
     /// Why the design is infeasible, in words.
     pub reason: Option<String>,
     pub feasible: bool,
@@ -286,7 +342,7 @@ impl<'a> Evaluator<'a> {
                     key,
                     values: p.values.clone(),
                     levels: p.levels_for_record(),
-                    status: "invalid".into(),
+                    status: EvalStatus::Invalid,
                     reason: Some(reason),
                     feasible: false,
                     objective: None,
@@ -316,7 +372,7 @@ impl<'a> Evaluator<'a> {
         if let Mode::Shard(shard) = mode {
             if !shard.owns(unit, &key) {
                 let why = format!("left to another shard than {shard}");
-                return (self.unanswered(key, p, "skipped", why), false);
+                return (self.unanswered(key, p, EvalStatus::Skipped, why), false);
             }
         }
         let cell = self
@@ -343,7 +399,7 @@ impl<'a> Evaluator<'a> {
                             design: self.space.sets(p),
                         });
                         let why = "in no shard's journal".to_string();
-                        self.unanswered(key, p, "missing", why)
+                        self.unanswered(key, p, EvalStatus::Missing, why)
                     }
                 },
                 _ => self.compute(key, p, extra, model),
@@ -355,12 +411,12 @@ impl<'a> Evaluator<'a> {
     /// A request this process does not simulate: left to another shard
     /// (`skipped`) or absent from every shard journal of a merge (`missing`).
     /// Neither is a result: it is never journaled and ranks as a failure.
-    fn unanswered(&self, key: String, p: &Point, status: &str, reason: String) -> Evaluation {
+    fn unanswered(&self, key: String, p: &Point, status: EvalStatus, reason: String) -> Evaluation {
         Evaluation {
             key,
             values: p.values.clone(),
             levels: p.levels_for_record(),
-            status: status.into(),
+            status,
             reason: Some(reason),
             feasible: false,
             objective: None,
@@ -419,7 +475,7 @@ impl<'a> Evaluator<'a> {
         let e = self.judge(key, p, &runs, start.elapsed().as_secs_f64());
         // a run stopped by the wall-clock limit says nothing about the
         // design: keep it out of the journal, so that a resume runs it again
-        if e.status == "timeout" {
+        if e.status == EvalStatus::Timeout {
             return e;
         }
         if let Some(j) = self.journal {
@@ -474,7 +530,7 @@ impl<'a> Evaluator<'a> {
                     }
                 }
                 (
-                    s.status.name().to_string(),
+                    EvalStatus::from(s.status),
                     scores,
                     s.limit_time,
                     score_of(s, obj),
@@ -483,11 +539,11 @@ impl<'a> Evaluator<'a> {
             Err(e) => {
                 violation += 3.0;
                 reasons.push(e.clone());
-                ("invalid".to_string(), BTreeMap::new(), None, None)
+                (EvalStatus::Invalid, BTreeMap::new(), None, None)
             }
         };
         let multi = spec.objective.scores.as_deref().unwrap_or(&[]);
-        if status == "ok" {
+        if status.is_ok() {
             if nominal.is_none() && multi.is_empty() {
                 violation += 1.0;
                 reasons.push(format!("{obj} could not be fitted"));
@@ -528,7 +584,7 @@ impl<'a> Evaluator<'a> {
                 match r {
                     Ok(s) if s.status == Status::Timeout => {
                         failed += 1;
-                        status = "timeout".into();
+                        status = EvalStatus::Timeout;
                     }
                     Ok(s) if s.status == Status::Ok => match score_of(s, obj) {
                         Some(v) => vals.push(v),
@@ -573,7 +629,7 @@ impl<'a> Evaluator<'a> {
                     .then(|| summarise(&mut vals, spec.robust(), spec.objective.quantile, *sense))
             })
             .collect();
-        if status == "ok" {
+        if status.is_ok() {
             for (name, v) in multi.iter().zip(&objectives) {
                 if v.is_none() {
                     violation += 1.0;

@@ -20,7 +20,7 @@ pub fn convergence_figure(report: &CalibrationReport) -> Figure {
     let (mut x, mut y, mut bx, mut by) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     let mut best = f64::INFINITY;
     for (i, e) in report.evaluations.iter().enumerate() {
-        if e.status != "ok" {
+        if !e.status.is_ok() {
             continue;
         }
         x.push((i + 1) as f64);

@@ -41,7 +41,7 @@ pub fn write(out: &Path, report: &CalibrationReport) -> Result<()> {
     for (k, e) in report.evaluations.iter().enumerate() {
         let mut row = vec![k.to_string()];
         row.extend(e.values.iter().map(|v| format!("{v:e}")));
-        row.push(e.status.clone());
+        row.push(e.status.to_string());
         row.push(format!("{:e}", e.cost));
         row.push(e.reproduces.to_string());
         for m in &spec.mechanisms {

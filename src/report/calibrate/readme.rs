@@ -332,7 +332,7 @@ pub fn readme(report: &CalibrationReport, convergence: &str, slices: &str, sweep
         let ok: Vec<&OuterEval> = report
             .evaluations
             .iter()
-            .filter(|e| e.status == "ok")
+            .filter(|e| e.status.is_ok())
             .collect();
         for (j, m) in st.mechanisms.iter().enumerate() {
             let fit = |e: &OuterEval| e.mechanisms.get(j).cloned();

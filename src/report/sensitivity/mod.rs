@@ -131,13 +131,15 @@ fn write_figures(
                 // the points of sweep i, numbered in order
                 let status: Vec<PointStatus> = (0..sw.values.len())
                     .map(|k| match by_tag.get(&(oat::sweep_stream(i), k)) {
-                        Some(e) if e.status == "ok" => PointStatus::Ok,
-                        Some(e) if e.status == "limit" => PointStatus::Limit(
-                            scores
-                                .iter()
-                                .map(|(s, _)| e.scores.get(*s).copied().flatten())
-                                .collect(),
-                        ),
+                        Some(e) if e.status.is_ok() => PointStatus::Ok,
+                        Some(e) if e.status == crate::study::evaluate::EvalStatus::Limit => {
+                            PointStatus::Limit(
+                                scores
+                                    .iter()
+                                    .map(|(s, _)| e.scores.get(*s).copied().flatten())
+                                    .collect(),
+                            )
+                        }
                         _ => PointStatus::Failed,
                     })
                     .collect();

@@ -146,7 +146,7 @@ impl<'a> Calibrator<'a> {
                 let e = self.compute(key, &values);
                 // a set whose tunings ran out of the wall-clock limit is
                 // not a result: a resume computes it again
-                if e.status == "timeout" {
+                if e.status == crate::study::evaluate::EvalStatus::Timeout {
                     return e;
                 }
                 if let Some(j) = self.outer {
@@ -212,7 +212,9 @@ impl<'a> Calibrator<'a> {
                     .filter(|r| !r.reused)
                     .map(|r| r.eval.simulations)
                     .sum();
-                let timed_out = records.iter().any(|r| r.eval.status == "timeout");
+                let timed_out = records
+                    .iter()
+                    .any(|r| r.eval.status == crate::study::evaluate::EvalStatus::Timeout);
                 (t, sims, timed_out)
             })
             .collect();
@@ -251,7 +253,7 @@ impl<'a> Calibrator<'a> {
         let invalid = |reason: String| OuterEval {
             key: key.clone(),
             values: values.to_vec(),
-            status: "invalid".into(),
+            status: crate::study::evaluate::EvalStatus::Invalid,
             reason: Some(reason),
             cost: INVALID_COST,
             reproduces: false,
@@ -265,7 +267,7 @@ impl<'a> Calibrator<'a> {
             Ok(t) => t,
             Err(e) if e == TIMED_OUT => {
                 return OuterEval {
-                    status: "timeout".into(),
+                    status: crate::study::evaluate::EvalStatus::Timeout,
                     ..invalid(e)
                 }
             }
@@ -307,7 +309,7 @@ impl<'a> Calibrator<'a> {
         OuterEval {
             key,
             values: values.to_vec(),
-            status: "ok".into(),
+            status: crate::study::evaluate::EvalStatus::Ok,
             reason: None,
             cost: mismatch(&d, &claims, &self.spec.matching),
             reproduces: reproduces(&d, &claims, &self.spec.matching),

@@ -40,8 +40,8 @@ pub struct OuterEval {
     pub key: String,
     /// Variable values, in study order.
     pub values: Vec<f64>,
-    /// "ok" or "invalid".
-    pub status: String,
+    /// Ok or invalid.
+    pub status: crate::study::evaluate::EvalStatus,
     pub reason: Option<String>,
     pub cost: f64,
     pub reproduces: bool,
@@ -84,9 +84,9 @@ impl OuterEval {
             key: self.key.clone(),
             values: self.values.clone(),
             levels: Vec::new(),
-            status: self.status.clone(),
+            status: self.status,
             reason: self.reason.clone(),
-            feasible: self.status == "ok",
+            feasible: self.status.is_ok(),
             objective: Some(self.cost),
             nominal: None,
             robust: None,
@@ -154,7 +154,7 @@ impl OuterEval {
         OuterEval {
             key: e.key.clone(),
             values: e.values.clone(),
-            status: e.status.clone(),
+            status: e.status,
             reason: e.reason.clone(),
             cost: e.cost,
             reproduces: g("reproduces".into()) == Some(1.0),

@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 pub fn best(records: &[OuterRecord]) -> Option<&OuterRecord> {
     records
         .iter()
-        .filter(|r| r.eval.status == "ok")
+        .filter(|r| r.eval.status.is_ok())
         .min_by(|a, b| a.eval.cost.total_cmp(&b.eval.cost))
 }
 
@@ -37,7 +37,7 @@ impl Slice {
 /// mechanism's threshold (within the tolerance), then each claim.
 pub fn criteria_met(evals: &[&OuterEval], m: &Matching) -> Vec<(String, usize)> {
     let mut out: Vec<(String, usize)> = Vec::new();
-    let ok: Vec<&&OuterEval> = evals.iter().filter(|e| e.status == "ok").collect();
+    let ok: Vec<&&OuterEval> = evals.iter().filter(|e| e.status.is_ok()).collect();
     if let Some(first) = ok.first() {
         for (i, mf) in first.mechanisms.iter().enumerate() {
             let n = ok

@@ -123,7 +123,7 @@ fn run_variant(
                 infeasible: records.iter().filter(|r| !r.eval.feasible).count(),
                 timeouts: records
                     .iter()
-                    .filter(|r| r.eval.status == "timeout")
+                    .filter(|r| r.eval.status == crate::study::evaluate::EvalStatus::Timeout)
                     .count(),
                 reused: records.iter().filter(|r| r.reused).count(),
                 stopped,

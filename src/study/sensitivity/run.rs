@@ -42,7 +42,7 @@ fn ok_scores(e: &Evaluation, scores: &[String]) -> Vec<Option<f64>> {
     scores
         .iter()
         .map(|s| {
-            if e.status == "ok" {
+            if e.status.is_ok() {
                 e.scores.get(s).copied().flatten().filter(|v| v.is_finite())
             } else {
                 None
@@ -196,8 +196,8 @@ pub fn run(
     let records = ev.records();
     let mut not_ok = BTreeMap::new();
     for r in &records {
-        if r.eval.status != "ok" {
-            *not_ok.entry(r.eval.status.clone()).or_insert(0) += 1;
+        if !r.eval.status.is_ok() {
+            *not_ok.entry(r.eval.status.to_string()).or_insert(0) += 1;
         }
     }
     let reused = records.iter().filter(|r| r.reused).count();

@@ -39,7 +39,7 @@ impl SweepRow {
         let score = |n: &str| e.scores.get(n).copied().flatten();
         SweepRow {
             threshold,
-            status: e.status.clone(),
+            status: e.status.to_string(),
             limit_time: e.limit_time,
             nominal: e.nominal,
             robust: e.robust,

@@ -39,7 +39,7 @@ impl ThresholdObjective for Picked<'_, '_> {
         let v = &self.ev.spec.variables[0];
         let e = self.ev.evaluate(stream, seq, &[v.unit(threshold)]);
         match self.pick {
-            Pick::Nominal => (e.status == "ok").then_some(e.nominal).flatten(),
+            Pick::Nominal => e.status.is_ok().then_some(e.nominal).flatten(),
             Pick::Robust => e.feasible.then_some(e.robust).flatten(),
         }
     }
