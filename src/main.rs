@@ -7,7 +7,9 @@ use std::io::Write;
 
 fn main() {
     let cli = cli::Cli::parse();
-    if let Err(e) = cli::run(cli) {
+    let result = cli::run(cli);
+    cli::common::warn_of_journal_failures();
+    if let Err(e) = result {
         let code = match e.downcast_ref::<cli::output::StdoutError>() {
             // the reader of our output went away: stop quietly, as Unix tools do
             Some(s) if s.is_broken_pipe() => std::process::exit(0),

@@ -103,7 +103,7 @@ pub fn open_sharded(out: &Path, resume: bool, by: ShardBy) -> Result<Journal> {
                     path.display()
                 );
             }
-            let j = Journal::open(&path, resume)?;
+            let j = super::common::registered(Journal::open(&path, resume)?);
             j.set_mode(Mode::Shard(shard));
             Ok(j)
         }
@@ -115,7 +115,7 @@ pub fn open_sharded(out: &Path, resume: bool, by: ShardBy) -> Result<Journal> {
                 text.push('\n');
             }
             write_atomic(&path, text)?;
-            let j = Journal::open(&path, true)?;
+            let j = super::common::registered(Journal::open(&path, true)?);
             j.set_mode(Mode::Merge);
             if by == ShardBy::Job {
                 j.set_divided_by_job();

@@ -4,6 +4,7 @@
 
 use anyhow::{bail, Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
+use std::io::Write;
 use std::path::Path;
 use vamp::report::files;
 use vamp::study::progress::Progress;
@@ -43,14 +44,43 @@ pub fn open_journal_whole(out: &Path, resume: bool) -> Result<Journal> {
             out.display()
         );
     }
-    Journal::open(&path, resume)
+    Journal::open(&path, resume).map(registered)
 }
 
 /// Open a journal that sits in a folder of its own (created if need be)
 /// under the name journals go by, continuing it when `resume`.
 pub fn open_named_journal(dir: &Path, resume: bool) -> Result<Journal> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    Journal::open(&dir.join("journal.jsonl"), resume)
+    Journal::open(&dir.join("journal.jsonl"), resume).map(registered)
+}
+
+/// The journals this process opened, with their failed appends.
+type Opened = Vec<(std::path::PathBuf, JournalFailures)>;
+type JournalFailures = std::sync::Arc<std::sync::Mutex<Vec<String>>>;
+static OPENED: std::sync::Mutex<Opened> = std::sync::Mutex::new(Vec::new());
+
+/// Keep track of a journal's failed appends, to report them at the end.
+pub fn registered(j: Journal) -> Journal {
+    let entry = (j.path().to_path_buf(), j.write_failures());
+    OPENED.lock().expect("journal registry").push(entry);
+    j
+}
+
+/// Warn of every journal append that failed in this process (the study went
+/// on with the evaluations in memory; a resume would run them again).
+pub fn warn_of_journal_failures() {
+    for (path, failures) in OPENED.lock().expect("journal registry").drain(..) {
+        let failures = failures.lock().expect("failures lock");
+        if let Some(first) = failures.first() {
+            // never panic, even when standard error is gone
+            let _ = writeln!(
+                std::io::stderr(),
+                "warning: {} of this run's evaluations could not be written to the journal {} ({first}); they are in the results, but a --resume would run them again",
+                failures.len(),
+                path.display()
+            );
+        }
+    }
 }
 
 /// A rayon pool with the requested number of threads (default: Slurm's

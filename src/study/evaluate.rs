@@ -479,11 +479,9 @@ impl<'a> Evaluator<'a> {
             return e;
         }
         if let Some(j) = self.journal {
+            // the study goes on; the journal keeps the failure for its owner to report
             if let Err(err) = j.append(&e) {
-                eprintln!(
-                    "warning: could not write the journal {}: {err}",
-                    j.path().display()
-                );
+                j.note_write_failure(format!("{err:#}"));
             }
         }
         e

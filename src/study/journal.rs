@@ -125,6 +125,9 @@ pub struct Journal {
     mode: Mutex<Mode>,
     missing: Mutex<Vec<Missing>>,
     by_job: std::sync::atomic::AtomicBool,
+    /// Appends that failed (a full disk, say): the evaluations were kept in
+    /// memory and used, but a resume would run them again.
+    failures: std::sync::Arc<Mutex<Vec<String>>>,
 }
 
 impl Journal {
@@ -152,6 +155,7 @@ impl Journal {
             mode: Mutex::new(Mode::Whole),
             missing: Mutex::new(Vec::new()),
             by_job: std::sync::atomic::AtomicBool::new(false),
+            failures: std::sync::Arc::new(Mutex::new(Vec::new())),
         })
     }
 
@@ -189,6 +193,17 @@ impl Journal {
     pub fn set_divided_by_job(&self) {
         self.by_job
             .store(true, std::sync::atomic::Ordering::Relaxed);
+    }
+
+    /// Record an append that failed.
+    pub fn note_write_failure(&self, why: String) {
+        self.failures.lock().expect("failures lock").push(why);
+    }
+
+    /// The appends that failed so far, shared: it outlives the journal, so
+    /// that the command can report them when the study is done.
+    pub fn write_failures(&self) -> std::sync::Arc<Mutex<Vec<String>>> {
+        self.failures.clone()
     }
 
     /// Note an evaluation a merge needed and the journal lacks.
