@@ -333,29 +333,11 @@ impl<'a> Evaluator<'a> {
         p: &Point,
         extra: &[String],
     ) -> (Evaluation, bool) {
-        let spec = self.spec;
         let model = match self.model_with(p, extra) {
             Ok(m) => m,
             Err(reason) => {
                 let key = hash(&format!("{}invalid {:?}", self.prefix, self.space.sets(p)));
-                let e = Evaluation {
-                    key,
-                    values: p.values.clone(),
-                    levels: p.levels_for_record(),
-                    status: EvalStatus::Invalid,
-                    reason: Some(reason),
-                    feasible: false,
-                    objective: None,
-                    nominal: None,
-                    robust: None,
-                    objectives: Vec::new(),
-                    scores: BTreeMap::new(),
-                    limit_time: None,
-                    cost: spec.evaluation.penalty + 3.0,
-                    simulations: 0,
-                    wall_time_s: 0.0,
-                };
-                return (e, false);
+                return (self.unsimulated(key, p, EvalStatus::Invalid, reason), false);
             }
         };
         let key = hash(&format!("{}{}", self.prefix, model.to_toml_string()));
@@ -372,7 +354,7 @@ impl<'a> Evaluator<'a> {
         if let Mode::Shard(shard) = mode {
             if !shard.owns(unit, &key) {
                 let why = format!("left to another shard than {shard}");
-                return (self.unanswered(key, p, EvalStatus::Skipped, why), false);
+                return (self.unsimulated(key, p, EvalStatus::Skipped, why), false);
             }
         }
         let cell = self
@@ -399,7 +381,7 @@ impl<'a> Evaluator<'a> {
                             design: self.space.sets(p),
                         });
                         let why = "in no shard's journal".to_string();
-                        self.unanswered(key, p, EvalStatus::Missing, why)
+                        self.unsimulated(key, p, EvalStatus::Missing, why)
                     }
                 },
                 _ => self.compute(key, p, extra, model),
@@ -408,10 +390,22 @@ impl<'a> Evaluator<'a> {
         (self.as_requested(e, p), !computed)
     }
 
-    /// A request this process does not simulate: left to another shard
-    /// (`skipped`) or absent from every shard journal of a merge (`missing`).
-    /// Neither is a result: it is never journaled and ranks as a failure.
-    fn unanswered(&self, key: String, p: &Point, status: EvalStatus, reason: String) -> Evaluation {
+    /// A request that is not simulated: a design the model rejects
+    /// (`invalid`, violation 3), one left to another shard (`skipped`) or
+    /// absent from every shard journal of a merge (`missing`), both ranked
+    /// as a divergence (violation 2) and neither journaled.
+    fn unsimulated(
+        &self,
+        key: String,
+        p: &Point,
+        status: EvalStatus,
+        reason: String,
+    ) -> Evaluation {
+        let violation = if status == EvalStatus::Invalid {
+            3.0
+        } else {
+            2.0
+        };
         Evaluation {
             key,
             values: p.values.clone(),
@@ -425,7 +419,7 @@ impl<'a> Evaluator<'a> {
             objectives: Vec::new(),
             scores: BTreeMap::new(),
             limit_time: None,
-            cost: self.spec.evaluation.penalty + 2.0,
+            cost: self.spec.evaluation.penalty + violation,
             simulations: 0,
             wall_time_s: 0.0,
         }
