@@ -116,10 +116,7 @@ pub fn open_sharded(out: &Path, resume: bool, by: ShardBy) -> Result<Journal> {
             }
             write_atomic(&path, text)?;
             let j = super::common::registered(Journal::open(&path, true)?);
-            j.set_mode(Mode::Merge);
-            if by == ShardBy::Job {
-                j.set_divided_by_job();
-            }
+            j.set_mode(Mode::Merge(by));
             Ok(j)
         }
     }
@@ -141,7 +138,7 @@ pub fn evaluated(journal: &Journal, out: &Path) -> Result<bool> {
             );
             Ok(true)
         }
-        Mode::Merge => {
+        Mode::Merge(_) => {
             let missing = journal.missing();
             if !missing.is_empty() {
                 let plan = read_plan(out)?;

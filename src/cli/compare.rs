@@ -32,7 +32,10 @@ fn open_named_journal_for(dir: &Path, resume: bool, share: Variants) -> Result<J
                 );
             }
             let j = open_journal_whole(dir, true)?;
-            j.set_mode(vamp::study::journal::Mode::Merge);
+            // the shards divided the variants; within one, its optimiser streams
+            j.set_mode(vamp::study::journal::Mode::Merge(
+                vamp::study::journal::ShardBy::Stream,
+            ));
             Ok(j)
         }
     }

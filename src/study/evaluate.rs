@@ -342,13 +342,14 @@ impl<'a> Evaluator<'a> {
         };
         let key = hash(&format!("{}{}", self.prefix, model.to_toml_string()));
         let mode = self.journal.map_or(Mode::Whole, Journal::mode);
-        if mode != Mode::Merge {
+        if !matches!(mode, Mode::Merge(_)) {
             if let Some(e) = self.journal.and_then(|j| j.get(&key)) {
                 return (self.as_requested(e, p), true);
             }
         }
-        let unit = match mode {
-            Mode::Shard(s) if s.by == super::journal::ShardBy::Job => self.job,
+        // what ownership is decided on: the evaluator's job, or the stream
+        let unit = match mode.divided_by() {
+            Some(super::journal::ShardBy::Job) => self.job,
             _ => stream,
         };
         if let Mode::Shard(shard) = mode {
@@ -370,11 +371,11 @@ impl<'a> Evaluator<'a> {
             match (mode, self.journal) {
                 // a merge answers from the shards' journals as a single
                 // process would have from its simulations: once per design
-                (Mode::Merge, Some(j)) => match j.get(&key) {
+                (Mode::Merge(_), Some(j)) => match j.get(&key) {
                     Some(e) => e.clone(),
                     None => {
                         j.note_missing(Missing {
-                            unit: if j.divided_by_job() { self.job } else { stream },
+                            unit,
                             stream,
                             seq,
                             key: key.clone(),

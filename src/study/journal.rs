@@ -99,8 +99,20 @@ pub enum Mode {
     Whole,
     /// Simulate only the shard's own; skip the others (never journaled).
     Shard(Shard),
-    /// Answer everything from the journal; note what it lacks, simulate nothing.
-    Merge,
+    /// Answer everything from the journal; note what it lacks (with the
+    /// unit the shards were divided by), simulate nothing.
+    Merge(ShardBy),
+}
+
+impl Mode {
+    /// How the shards of this process's study are divided, if it has shards.
+    pub fn divided_by(self) -> Option<ShardBy> {
+        match self {
+            Mode::Whole => None,
+            Mode::Shard(s) => Some(s.by),
+            Mode::Merge(by) => Some(by),
+        }
+    }
 }
 
 /// An evaluation a merge asked for and no shard journal held.
@@ -124,7 +136,6 @@ pub struct Journal {
     answered: std::sync::atomic::AtomicUsize,
     mode: Mutex<Mode>,
     missing: Mutex<Vec<Missing>>,
-    by_job: std::sync::atomic::AtomicBool,
     /// Appends that failed (a full disk, say): the evaluations were kept in
     /// memory and used, but a resume would run them again.
     failures: std::sync::Arc<Mutex<Vec<String>>>,
@@ -154,7 +165,6 @@ impl Journal {
             answered: std::sync::atomic::AtomicUsize::new(0),
             mode: Mutex::new(Mode::Whole),
             missing: Mutex::new(Vec::new()),
-            by_job: std::sync::atomic::AtomicBool::new(false),
             failures: std::sync::Arc::new(Mutex::new(Vec::new())),
         })
     }
@@ -182,17 +192,6 @@ impl Journal {
     /// journal, then simulates its own follow-up work as a whole run.
     pub fn set_mode(&self, mode: Mode) {
         *self.mode.lock().expect("mode lock") = mode;
-    }
-
-    /// Whether a merge's shards were divided by job (set by the merge).
-    pub fn divided_by_job(&self) -> bool {
-        self.by_job.load(std::sync::atomic::Ordering::Relaxed)
-    }
-
-    /// Say that a merge's shards were divided by job.
-    pub fn set_divided_by_job(&self) {
-        self.by_job
-            .store(true, std::sync::atomic::Ordering::Relaxed);
     }
 
     /// Record an append that failed.
