@@ -60,18 +60,17 @@ pub fn set_shard(text: &str) -> Result<()> {
     Ok(())
 }
 
-/// Whether this process is a shard run.
-pub fn is_shard() -> bool {
-    matches!(role(), Role::Shard { .. })
-}
-
-/// The lock a shard run holds: its own, so that the shards of one study run
-/// side by side in one folder.
-pub fn shard_lock(out: &Path, index: usize, count: usize) -> Result<OutLock> {
-    OutLock::acquire_named(
-        &out.join(SHARDS),
-        &format!(".shard-{index}-of-{count}.lock"),
-    )
+/// Lock the output folder for this process: the whole folder, or for a
+/// shard only its own part, so that the shards of one study run side by
+/// side in one folder.
+pub fn lock(out: &Path) -> Result<OutLock> {
+    match role() {
+        Role::Shard { index, count } => OutLock::acquire_named(
+            &out.join(SHARDS),
+            &format!(".shard-{index}-of-{count}.lock"),
+        ),
+        _ => OutLock::acquire(out),
+    }
 }
 
 /// Refuse `--shard` for a study whose evaluations depend on each other's

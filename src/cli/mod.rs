@@ -19,7 +19,6 @@ use clap::{Args, Parser, Subcommand};
 use std::path::{Path, PathBuf};
 use vamp::cases::{case, CASES};
 use vamp::config::Model;
-use vamp::report::files;
 
 /// vamp: a beam damped by a DC generator through a near-singular dyad.
 #[derive(Debug, Parser)]
@@ -308,8 +307,8 @@ impl Command {
 }
 
 /// Run the command line. A command that writes into `--out` holds the
-/// folder's lock ([`files::OutLock`]) until it returns, so two vamps never
-/// write into one folder at once.
+/// folder's lock ([`vamp::report::files::OutLock`]; a shard only its own
+/// part) until it returns, so two vamps never write into one folder at once.
 pub fn run(cli: Cli) -> Result<()> {
     if let Some(s) = &cli.shard {
         if !matches!(
@@ -326,18 +325,7 @@ pub fn run(cli: Cli) -> Result<()> {
         }
         cluster::set_shard(s)?;
     }
-    let _lock = match (cli.command.out(), cluster::is_shard()) {
-        (Some(out), false) => Some(files::OutLock::acquire(out)?),
-        (Some(out), true) => {
-            let s = vamp::study::journal::Shard::parse(
-                cli.shard.as_deref().unwrap_or_default(),
-                vamp::study::journal::ShardBy::Key,
-            )
-            .map_err(anyhow::Error::msg)?;
-            Some(cluster::shard_lock(out, s.index, s.count)?)
-        }
-        (None, _) => None,
-    };
+    let _lock = cli.command.out().map(cluster::lock).transpose()?;
     match cli.command {
         Command::Merge {
             dir,
