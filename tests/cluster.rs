@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::{stable_json, tmp, vamp};
+use common::{stable_json, tmp, vamp, vamp_in};
 use std::path::{Path, PathBuf};
 
 const SOBOL: &str = r#"
@@ -305,17 +305,23 @@ fn assert_same_files(one: &Path, merged: &Path, least: usize) {
     assert!(compared >= least, "only {compared} reports compared");
 }
 
-/// Run `vamp ARGS --out DIR` in `cwd`, one process.
+/// Run `vamp ARGS` in `cwd`: exit code, and what it printed (stdout, then stderr).
 fn run_in(cwd: &Path, args: &[&str]) -> (i32, String) {
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_vamp"))
-        .current_dir(cwd)
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned() + &String::from_utf8_lossy(&out.stderr),
-    )
+    let (code, out, err) = vamp_in(cwd, args);
+    (code, out + &err)
+}
+
+/// Run `vamp ARGS --shard K/N` in `cwd` for every K, each as its own
+/// process; returns what each shard printed.
+fn in_shards(cwd: &Path, args: &[&str], n: usize) -> Vec<String> {
+    (1..=n)
+        .map(|k| {
+            let shard = format!("{k}/{n}");
+            let mut a = args.to_vec();
+            a.extend(["--shard", &shard]);
+            ok_in(cwd, &a)
+        })
+        .collect()
 }
 
 #[test]
@@ -323,15 +329,11 @@ fn a_sobol_study_in_three_shards_merges_to_the_single_process_study() {
     let (one, sh) = pair("sobol", "sobol.toml", SOBOL);
     let args = ["sensitivity", "sobol.toml", "--out", "out", "--quiet"];
     ok_in(&one, &args);
-    for k in 1..=3 {
-        let shard = format!("{k}/3");
-        let mut a = args.to_vec();
-        a.extend(["--shard", &shard]);
-        let out = ok_in(&sh, &a);
-        assert!(out.contains(&format!("shard {shard}")), "{out}");
-        // a shard writes its journal and no report
-        assert!(!sh.join("out/sobol.json").exists());
+    for (k, out) in in_shards(&sh, &args, 3).iter().enumerate() {
+        assert!(out.contains(&format!("shard {}/3", k + 1)), "{out}");
     }
+    // a shard writes its journal and no report
+    assert!(!sh.join("out/sobol.json").exists());
     // every evaluation in exactly one shard: 16 (d + 2) = 64
     let mut total = 0;
     for k in 1..=3 {
@@ -355,12 +357,7 @@ fn a_design_map_in_four_shards_merges_to_the_single_process_map() {
     let mut args = vec!["map", "map.toml", "--out", "out", "--quiet"];
     args.extend(MAP_ARGS);
     ok_in(&one, &args);
-    for k in 1..=4 {
-        let shard = format!("{k}/4");
-        let mut a = args.clone();
-        a.extend(["--shard", &shard]);
-        ok_in(&sh, &a);
-    }
+    in_shards(&sh, &args, 4);
     ok_in(&sh, &["merge", "out", "--quiet"]);
     assert_same_reports(&one.join("out"), &sh.join("out"));
 }
@@ -370,12 +367,7 @@ fn nelder_mead_starts_split_into_shards_merge_to_the_single_process_optimum() {
     let (one, sh) = pair("nm", "nm.toml", NELDER_MEAD);
     let args = ["optimise", "nm.toml", "--out", "out", "--quiet"];
     ok_in(&one, &args);
-    for k in 1..=2 {
-        let shard = format!("{k}/2");
-        let mut a = args.to_vec();
-        a.extend(["--shard", &shard]);
-        ok_in(&sh, &a);
-    }
+    in_shards(&sh, &args, 2);
     ok_in(&sh, &["merge", "out", "--quiet"]);
     assert_same_reports(&one.join("out"), &sh.join("out"));
 }
@@ -385,16 +377,11 @@ fn a_comparison_split_by_variant_merges_to_the_single_process_comparison() {
     let (one, sh) = pair("compare", "compare.toml", COMPARE);
     let args = ["compare", "compare.toml", "--out", "out", "--quiet"];
     ok_in(&one, &args);
-    for k in 1..=2 {
-        let shard = format!("{k}/2");
-        let mut a = args.to_vec();
-        a.extend(["--shard", &shard]);
-        let said = ok_in(&sh, &a);
-        // variants 1 and 3 in shard 1, variant 2 in shard 2
-        let expect = if k == 1 { "paper, further" } else { "closer" };
-        assert!(said.contains(expect), "{said}");
-        assert!(!sh.join("out/README.md").exists());
-    }
+    let said = in_shards(&sh, &args, 2);
+    // variants 1 and 3 in shard 1, variant 2 in shard 2
+    assert!(said[0].contains("paper, further"), "{}", said[0]);
+    assert!(said[1].contains("closer"), "{}", said[1]);
+    assert!(!sh.join("out/README.md").exists());
     ok_in(&sh, &["merge", "out", "--quiet"]);
     // the table, comparison.json and README, the figures, and each
     // variant's folder (its journal aside)
@@ -410,13 +397,8 @@ fn a_threshold_study_split_by_job_merges_to_the_single_process_study() {
     let (one, sh) = pair("thresholds", "thresholds.toml", THRESHOLDS);
     let args = ["thresholds", "thresholds.toml", "--out", "out", "--quiet"];
     ok_in(&one, &args);
-    for k in 1..=3 {
-        let shard = format!("{k}/3");
-        let mut a = args.to_vec();
-        a.extend(["--shard", &shard]);
-        ok_in(&sh, &a);
-        assert!(!sh.join("out/thresholds.json").exists());
-    }
+    in_shards(&sh, &args, 3);
+    assert!(!sh.join("out/thresholds.json").exists());
     ok_in(&sh, &["merge", "out", "--quiet"]);
     assert_same_files(&one.join("out"), &sh.join("out"), 4);
 }

@@ -5,7 +5,13 @@ use std::process::Command;
 
 /// Run the `vamp` binary: exit code, stdout, stderr.
 pub fn vamp(args: &[&str]) -> (i32, String, String) {
+    vamp_in(std::path::Path::new("."), args)
+}
+
+/// Run the `vamp` binary in the folder `cwd`: exit code, stdout, stderr.
+pub fn vamp_in(cwd: &std::path::Path, args: &[&str]) -> (i32, String, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_vamp"))
+        .current_dir(cwd)
         .args(args)
         .output()
         .unwrap();
