@@ -129,22 +129,18 @@ pub fn evaluated(journal: &Journal, out: &Path) -> Result<bool> {
         Mode::Whole => Ok(false),
         Mode::Shard(s) => {
             let n = Journal::read(journal.path())?.len();
-            mark_done(out, s.index, s.count)?;
-            eprintln!(
-                "shard {s}: {n} evaluations in {}; when every shard has finished, run `vamp merge {}`",
-                journal.path().display(),
-                out.display()
-            );
+            let what = format!("{n} evaluations in {}", journal.path().display());
+            shard_done(out, s.index, s.count, &what)?;
             Ok(true)
         }
-        Mode::Merge(_) => {
+        Mode::Merge(by) => {
             let missing = journal.missing();
             if !missing.is_empty() {
                 let plan = read_plan(out)?;
                 let mut by_shard: BTreeMap<usize, usize> = BTreeMap::new();
                 for m in &missing {
                     *by_shard
-                        .entry(Shard::owner(plan.by(), plan.count, m.unit, &m.key))
+                        .entry(Shard::owner(by, plan.count, m.unit, &m.key))
                         .or_default() += 1;
                 }
                 let owners: Vec<String> = by_shard
