@@ -135,6 +135,10 @@ fn bad_input_gets_a_clear_error_and_no_panic() {
         ),
         (&["--set", "generator.joint=3"], &["generator.joint", "3"]),
         (
+            &["--set", "solver.audit_refinements=9"],
+            &["solver.audit_refinements", "9", "0 to 4"],
+        ),
+        (
             &["--set", "beam.supports=free-free"],
             &["beam.supports", "free-free"],
         ),

@@ -213,23 +213,14 @@ proptest! {
                     "{sets:?}: ok with min_reach_margin {} below the tolerance {}",
                     s.min_reach_margin, m.simulation.limit_tolerance
                 );
-                // MODEL.md's bound on the audit. At the default tolerance a
-                // few models miss it (see the regression case below): the gap
-                // is integration error, so it must close on the run that is
-                // converged in MODEL.md's sense (a 10x tighter tolerance), and
-                // shrink there.
-                if s.energy_audit_residual >= 1e-6 {
-                    let fine = m
-                        .with_overrides(&[format!("solver.tolerance={:?}", m.solver.tolerance / 10.0)])
-                        .unwrap();
-                    let f = simulate(&fine).unwrap().summary;
-                    prop_assert!(
-                        f.status == Status::Ok && f.energy_audit_residual < 1e-6
-                            && f.energy_audit_residual < 0.5 * s.energy_audit_residual,
-                        "{sets:?}: energy audit {} of E(0), {} at a 10x tighter tolerance",
-                        s.energy_audit_residual, f.energy_audit_residual
-                    );
-                }
+                // MODEL.md's bound on the audit: a run that misses it at
+                // the default tolerance is refined by the simulator, and
+                // one that still misses is not ok
+                prop_assert!(
+                    s.energy_audit_residual < 1e-6,
+                    "{sets:?}: ok with an energy audit of {} of E(0)", s.energy_audit_residual
+                );
+                prop_assert!(s.solver_tolerance <= m.solver.tolerance);
                 prop_assert!(s.limit_time.is_none());
             }
             Status::Limit => {
@@ -302,16 +293,23 @@ const AUDIT_CASE: &[&str] = &[
     "controller.l2_min=0.2756077698859032",
 ];
 
-fn audit_at(tolerance: f64) -> f64 {
+/// The audit of a model at a given tolerance, as the integration leaves
+/// it (no refinement).
+fn raw_audit(sets: &[&str], tolerance: f64) -> f64 {
     let m = Model::default()
-        .with_overrides(AUDIT_CASE)
+        .with_overrides(sets)
         .unwrap()
-        .with_overrides(&[format!("solver.tolerance={tolerance:?}")])
+        .with_overrides(&[
+            format!("solver.tolerance={tolerance:?}"),
+            "solver.audit_refinements=0".to_string(),
+        ])
         .unwrap();
     m.validate().unwrap();
-    let s = simulate(&m).unwrap().summary;
-    assert_eq!(s.status, Status::Ok);
-    s.energy_audit_residual
+    simulate(&m).unwrap().summary.energy_audit_residual
+}
+
+fn audit_at(tolerance: f64) -> f64 {
+    raw_audit(AUDIT_CASE, tolerance)
 }
 
 #[test]
@@ -331,6 +329,75 @@ fn the_audit_gap_of_the_regression_case_is_integration_error() {
 fn the_regression_case_meets_the_audit_bound_at_the_default_tolerance() {
     let a = audit_at(Model::default().solver.tolerance);
     assert!(a < 1e-6, "energy audit {a:e} of E(0)");
+}
+
+/// The property test's case without gravity: a massless dyad with inertia,
+/// a 0.02 rad threshold and ramps whose actuator puts in 3.6 E(0). The
+/// per-step allowance is on the E(0) scale, so the audit, which sums the
+/// local errors over the run, misses 1e-6 at the default tolerance
+/// (1.3e-6).
+const RAMP_CASE: &[&str] = &[
+    "beam.length=1.1679467023429817",
+    "beam.area=0.0013432269337904216",
+    "beam.second_moment=1.3907471558213499e-8",
+    "beam.density=4378.228393496113",
+    "beam.youngs_modulus=13057563363.73778",
+    "beam.supports=clamped-free",
+    "beam.damping_ratio=0.08005711590007274",
+    "mechanism.attach_node=7",
+    "mechanism.pivot_height=0.3",
+    "mechanism.l1=0.227965164943759",
+    "mechanism.l2=0.08593691838442985",
+    "mechanism.mass=[0.0, 0.0]",
+    "mechanism.inertia=[0.0, 0.09295446928858218]",
+    "mechanism.com=[0.0, 0.0]",
+    "mechanism.elbow=left",
+    "generator.k_phi=0.0",
+    "generator.internal_resistance=0.0",
+    "generator.inductance=0.0",
+    "generator.resistance=open",
+    "initial.force_node=11",
+    "initial.w_attach=0.002",
+    "simulation.duration=0.3",
+    "simulation.limit_tolerance=0.0",
+    "controller.kind=range-threshold",
+    "controller.threshold=0.02",
+    "controller.step=0.001850361176332055",
+    "controller.rate=0.030070759034535478",
+    "controller.margin=0.0",
+    "controller.l2_min=0.08207761316242397",
+];
+
+/// The simulator holds its audit to MODEL.md's bound by refining: the ramp
+/// case misses at the default tolerance without refinement, converges as
+/// the tolerance shrinks, and the default run (with refinement) is ok at a
+/// 10x tighter tolerance with the bound met. Without refinement the miss is
+/// a diverged run that says why, never an ok one.
+#[test]
+fn a_run_that_misses_the_audit_bound_is_refined_or_not_ok() {
+    let tol = Model::default().solver.tolerance;
+    let (a, b) = (raw_audit(RAMP_CASE, tol), raw_audit(RAMP_CASE, tol / 10.0));
+    assert!(a > 1e-6, "the case no longer misses the bound: {a:e}");
+    assert!(b < 0.5 * a && b < 1e-6, "audit {a:e}, then {b:e}");
+
+    let m = Model::default().with_overrides(RAMP_CASE).unwrap();
+    let s = simulate(&m).unwrap().summary;
+    assert_eq!(s.status, Status::Ok, "{:?}", s.reason);
+    assert!(s.energy_audit_residual < 1e-6);
+    assert_eq!(s.solver_tolerance, tol / 10.0);
+
+    let once = m.with_overrides(&["solver.audit_refinements=0"]).unwrap();
+    let s = simulate(&once).unwrap().summary;
+    assert_eq!(s.status, Status::Diverged);
+    let why = s.reason.unwrap();
+    assert!(
+        why.contains("energy audit") && why.contains("solver.tolerance"),
+        "{why}"
+    );
+
+    // a run that meets the bound is not repeated
+    let paper = simulate(&Model::default()).unwrap().summary;
+    assert_eq!(paper.solver_tolerance, tol);
 }
 
 /// Arbitrary TOML, its keys drawn mostly from the names the readers know so

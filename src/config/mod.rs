@@ -319,6 +319,13 @@ impl Model {
         if v.max_steps < 10 {
             return Err(bad("solver.max_steps", v.max_steps, "must be at least 10"));
         }
+        if v.audit_refinements > 4 {
+            return Err(bad(
+                "solver.audit_refinements",
+                v.audit_refinements,
+                "must be 0 to 4 (each one a 10x tighter tolerance)",
+            ));
+        }
         Ok(())
     }
 }

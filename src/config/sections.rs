@@ -393,9 +393,13 @@ pub struct SolverConfig {
     pub tolerance: f64,
     /// Upper bound on integrator steps before the run is declared diverged.
     pub max_steps: usize,
-    /// How the beam enters the simulation: reduced (the fast default) or
-    /// the full finite-element model (the reference).
+    /// How the beam enters the simulation: the full finite-element model (the
+    /// default and the reference) or a reduced beam.
     pub reduction: ReductionKind,
+    /// How many times a run whose energy audit misses MODEL.md's 1e-6 of
+    /// E(0) is repeated at a 10x tighter tolerance before it counts as
+    /// diverged.
+    pub audit_refinements: u32,
 }
 
 impl Default for SolverConfig {
@@ -404,6 +408,7 @@ impl Default for SolverConfig {
             tolerance: 1.0e-7,
             max_steps: 2_000_000,
             reduction: ReductionKind::None,
+            audit_refinements: 2,
         }
     }
 }

@@ -29,9 +29,43 @@ pub fn simulate(model: &Model) -> Result<Run, SimError> {
     simulate_with(model, RunOptions::default())
 }
 
+/// MODEL.md's bound on the energy audit, a fraction of E(0).
+pub const AUDIT_BOUND: f64 = 1.0e-6;
+
 /// [`simulate`] with run options.
+///
+/// The energy audit is the run's own check of its integration error. A
+/// run that ends `ok` with an audit above [`AUDIT_BOUND`] is repeated at a
+/// 10x tighter `solver.tolerance`, up to `solver.audit_refinements` times
+/// (the wall-clock limit covers all of them); one that still misses is
+/// `diverged`, with the residual in its reason. A run that hit the limit
+/// reports its audit as it is.
 pub fn simulate_with(model: &Model, opts: RunOptions) -> Result<Run, SimError> {
     let start = Instant::now();
+    let mut tolerance = model.solver.tolerance;
+    let mut refinements = 0;
+    loop {
+        let mut run = run_at(model, opts, tolerance, start)?;
+        let s = &mut run.summary;
+        if s.status != Status::Ok || s.energy_audit_residual < AUDIT_BOUND {
+            return Ok(run);
+        }
+        if refinements == model.solver.audit_refinements {
+            s.status = Status::Diverged;
+            s.reason = Some(format!(
+                "energy audit {:.3e} of E(0) is above MODEL.md's {AUDIT_BOUND:e} at \
+                 solver.tolerance = {tolerance:e} (after {refinements} refinements)",
+                s.energy_audit_residual
+            ));
+            return Ok(run);
+        }
+        refinements += 1;
+        tolerance /= 10.0;
+    }
+}
+
+/// One run at the given local error tolerance.
+fn run_at(model: &Model, opts: RunOptions, tol: f64, start: Instant) -> Result<Run, SimError> {
     let Assembly {
         mut system,
         y0,
@@ -44,7 +78,6 @@ pub fn simulate_with(model: &Model, opts: RunOptions) -> Result<Run, SimError> {
     let n = layout.n;
     // error allowance: an energy scale for every state (a run that never
     // moves has none; any positive scale serves it)
-    let tol = model.solver.tolerance;
     let e_ref = if energy_scale > 0.0 {
         energy_scale
     } else {
@@ -146,6 +179,7 @@ pub fn simulate_with(model: &Model, opts: RunOptions) -> Result<Run, SimError> {
         rejected_steps: drv.rejected,
         rhs_evaluations: drv.rodas.evaluations,
         end_time: drv.t,
+        solver_tolerance: tol,
         wall_time_s: start.elapsed().as_secs_f64(),
     };
     Ok(Run { series, summary })

@@ -169,6 +169,9 @@ pub struct Summary {
     pub rhs_evaluations: usize,
     /// Simulated time actually run, s.
     pub end_time: f64,
+    /// The local error tolerance of the run reported: `solver.tolerance`,
+    /// or tighter where the energy audit asked for a refinement.
+    pub solver_tolerance: f64,
     /// Wall-clock time of the run, s.
     pub wall_time_s: f64,
 }
