@@ -2,16 +2,12 @@
 //! against the baselines, the best design beside them, each combination's
 //! best, the front where there is one, and the figures.
 
-use super::plot::{Figure, Line, Panel};
-use crate::config::Model;
 use crate::study::baselines::Baseline;
 use crate::study::evaluate::{Evaluation, Evaluator, Record};
 use crate::study::mixed::CombinationSearch;
 use crate::study::space::Level;
 use crate::study::spec::{Sense, StudySpec, SCORES};
 use crate::Run;
-use anyhow::Result;
-use serde_json::json;
 use std::fmt::Write;
 use std::path::Path;
 
@@ -397,120 +393,4 @@ pub fn front_readme(v: &FrontView<'_>) -> String {
          (hypervolume, reference point, knee, baselines), `knee.toml`, `evaluations.csv`.\n"
     );
     s
-}
-
-/// A design as a model file that `vamp simulate --config` reruns, with a
-/// comment saying what it is.
-pub fn write_design(path: &Path, what: &str, model: &Model) -> Result<()> {
-    super::files::write_atomic(
-        path,
-        format!(
-            "# {what} (vamp optimise); rerun with\n# vamp simulate --config {}\n{}",
-            path.display(),
-            model.to_toml_string()
-        ),
-    )
-}
-
-/// A design's variables as JSON: numbers, choices as their values, inactive ones left out.
-pub fn design_json(ev: &Evaluator<'_>, e: &crate::study::Evaluation) -> serde_json::Value {
-    let p = Evaluator::point_of(e);
-    let mut m = serde_json::Map::new();
-    for (i, v) in ev.space.variables.iter().enumerate() {
-        match p.levels[i] {
-            crate::study::space::Level::Number if v.integer => {
-                m.insert(v.key.clone(), json!(p.values[i].round() as i64));
-            }
-            crate::study::space::Level::Number => {
-                m.insert(v.key.clone(), json!(p.values[i]));
-            }
-            crate::study::space::Level::Choice(k) => {
-                m.insert(
-                    v.key.clone(),
-                    serde_json::to_value(&v.options()[k]).unwrap_or(serde_json::Value::Null),
-                );
-            }
-            crate::study::space::Level::Inactive => {}
-        }
-    }
-    serde_json::Value::Object(m)
-}
-
-/// Best feasible objective against evaluations.
-pub fn convergence(spec: &StudySpec, records: &[Record]) -> Figure {
-    let (mut x, mut y, mut px, mut py) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-    let mut best: Option<f64> = None;
-    for (i, r) in records.iter().enumerate() {
-        if let Some(v) = r.eval.objective {
-            px.push((i + 1) as f64);
-            py.push(v);
-            best = Some(match (best, spec.objective.sense) {
-                (None, _) => v,
-                (Some(b), Sense::Maximise) => b.max(v),
-                (Some(b), Sense::Minimise) => b.min(v),
-            });
-        }
-        if let Some(b) = best {
-            x.push((i + 1) as f64);
-            y.push(b);
-        }
-    }
-    let unit = SCORES
-        .iter()
-        .find(|(n, _)| *n == spec.objective.score)
-        .map_or("", |(_, u)| u);
-    let label = format!("{} ({unit})", spec.objective.score);
-    use crate::report::plot::{colours as palette, Stroke};
-    Figure::column(
-        &format!("{}: convergence", spec.study.name),
-        vec![Panel::new(
-            "best feasible objective so far",
-            "evaluation",
-            &label,
-            vec![
-                Line::new(Some("feasible evaluations"), px, py, palette::GREY)
-                    .styled(Stroke::Markers, 2),
-                Line::new(Some("best so far"), x, y, palette::BLUE),
-            ],
-        )],
-    )
-}
-
-/// The best design's response beside the base design's.
-pub fn comparison(base: &Run, best: &Run) -> Figure {
-    use crate::report::plot::colours as palette;
-    let two = |f: fn(&crate::sim::TimeSeries) -> &Vec<f64>| {
-        vec![
-            Line::new(
-                Some("base design"),
-                base.series.t.clone(),
-                f(&base.series).clone(),
-                palette::GREY,
-            ),
-            Line::new(
-                Some("best design"),
-                best.series.t.clone(),
-                f(&best.series).clone(),
-                palette::BLUE,
-            ),
-        ]
-    };
-    Figure::column(
-        "best design against the base design",
-        vec![
-            Panel::new(
-                "attachment-node displacement",
-                "time t (s)",
-                "w_attach (m)",
-                two(|s| &s.w_attach),
-            ),
-            Panel::new(
-                "joint-1 angle",
-                "time t (s)",
-                "phi1 (rad)",
-                two(|s| &s.phi1),
-            ),
-            Panel::new("arm-2 length", "time t (s)", "l2 (m)", two(|s| &s.l2)),
-        ],
-    )
 }

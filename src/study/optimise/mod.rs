@@ -13,6 +13,10 @@
 //! stream per start with an equal share, and the starts run in parallel.
 //! The request order, and so the result, is the same for any thread count.
 
+mod driver;
+
+pub use driver::{search, CombinationBest, OptimiseReport, Searched};
+
 use super::evaluate::{Evaluator, Record};
 use super::mixed::MixedSearch;
 use super::spec::{Method, Optimiser, StudySpec};

@@ -1,0 +1,197 @@
+//! A single-objective study from start to report: the search, then the
+//! simple alternatives (baselines), the best design's run and the base's,
+//! as one typed [`OptimiseReport`] for [`crate::report::optimise`] to write.
+//!
+//! The search and its conclusion are two calls, so that a caller that runs
+//! only a shard of the search can stop between them.
+
+use super::{best, run_search, Search};
+use crate::config::Model;
+use crate::sim::{simulate, Run};
+use crate::study::baselines::{self, Baseline};
+use crate::study::evaluate::{score_of, EvalStatus, Evaluation, Evaluator, Record};
+use crate::study::mixed::{CombinationSearch, STREAMS};
+use crate::study::progress::Progress;
+use crate::study::spec::{Sense, StudySpec};
+use crate::study::Journal;
+use std::sync::Mutex;
+use std::time::Instant;
+
+/// A study's search, done: its evaluator (with the records) and what
+/// each stream did.
+pub struct Searched<'a> {
+    pub ev: Evaluator<'a>,
+    pub search: Search,
+    /// Wall time of the search, s.
+    pub search_wall_s: f64,
+    start: Instant,
+    journal: Option<&'a Journal>,
+}
+
+/// Run a study's optimiser to its budget, telling `progress` of every
+/// evaluation and of the best objective so far.
+pub fn search<'a>(
+    spec: &'a StudySpec,
+    base: &Model,
+    journal: Option<&'a Journal>,
+    progress: &'a dyn Progress,
+) -> Searched<'a> {
+    let start = Instant::now();
+    let sense = spec.objective.sense;
+    let best_so_far: Mutex<Option<f64>> = Mutex::new(None);
+    let ev = Evaluator::new(spec, base.clone(), journal).with_observer(move |r: &Record| {
+        progress.inc(1);
+        if let Some(v) = r.eval.objective {
+            let mut b = best_so_far.lock().expect("best lock");
+            let better = match (*b, sense) {
+                (None, _) => true,
+                (Some(x), Sense::Maximise) => v > x,
+                (Some(x), Sense::Minimise) => v < x,
+            };
+            if better {
+                *b = Some(v);
+                progress.set_message(format!("best {} = {v:.5}", spec.objective.score));
+            }
+        }
+    });
+    let search = run_search(&ev);
+    Searched {
+        ev,
+        search,
+        search_wall_s: start.elapsed().as_secs_f64(),
+        start,
+        journal,
+    }
+}
+
+/// Each combination's best design in a mixed space.
+pub struct CombinationBest {
+    pub search: CombinationSearch,
+    pub best: Option<Evaluation>,
+}
+
+/// What a single-objective study found, beside its simple alternatives.
+pub struct OptimiseReport<'a> {
+    pub ev: Evaluator<'a>,
+    pub records: Vec<Record>,
+    pub search: Search,
+    /// The base design, the controller switched off, one parameter alone...
+    pub baselines: Vec<Baseline>,
+    /// The best feasible evaluation, if any.
+    pub best: Option<Record>,
+    /// The verdict against the baselines, in words.
+    pub verdict: String,
+    /// Each combination's best (mixed spaces).
+    pub combinations: Option<Vec<CombinationBest>>,
+    /// The base design's run and its objective score.
+    pub base_run: Run,
+    pub base_score: Option<f64>,
+    /// The best design's model and run.
+    pub best_model: Option<Model>,
+    pub best_run: Option<Run>,
+    /// Evaluations that were infeasible, timed out, or answered without a
+    /// simulation; simulations run.
+    pub infeasible: usize,
+    pub timeouts: usize,
+    pub reused: usize,
+    pub simulations: usize,
+    /// Wall time of the search and of the whole study, s.
+    pub search_wall_s: f64,
+    pub wall_s: f64,
+    pub threads: usize,
+}
+
+impl<'a> Searched<'a> {
+    /// Evaluate the baselines (on their own evaluator, outside the budget),
+    /// pick the best design and run it and the base design.
+    pub fn conclude(self, progress: &dyn Progress) -> anyhow::Result<OptimiseReport<'a>> {
+        let Searched {
+            ev,
+            search,
+            search_wall_s,
+            start,
+            journal,
+        } = self;
+        let spec = ev.spec;
+        let records = ev.records();
+        progress.set_message("baselines".into());
+        let bev = Evaluator::new(spec, ev.base.clone(), journal).with_observer(|_: &Record| {
+            progress.inc_length(1);
+            progress.inc(1);
+        });
+        let baselines = baselines::evaluate(&bev);
+        let wall_s = start.elapsed().as_secs_f64();
+        let best = best(&records).cloned();
+        let verdict = baselines::verdict(
+            best.as_ref().map(|b| &b.eval),
+            &baselines,
+            spec.objective.sense,
+            &spec.objective.score,
+        );
+        let infeasible = records.iter().filter(|r| !r.eval.feasible).count();
+        let timeouts = records
+            .iter()
+            .filter(|r| r.eval.status == EvalStatus::Timeout)
+            .count();
+        let reused = records.iter().filter(|r| r.reused).count();
+        let simulations: usize = records
+            .iter()
+            .filter(|r| !r.reused)
+            .map(|r| r.eval.simulations)
+            .sum();
+        let combinations = search.mixed.as_ref().map(|m| {
+            m.combinations
+                .iter()
+                .map(|cs| {
+                    let lo = cs.first_stream;
+                    let hi = if m.strategy == "per-combination" {
+                        lo + STREAMS
+                    } else {
+                        usize::MAX
+                    };
+                    let inside: Vec<Record> = records
+                        .iter()
+                        .filter(|r| r.stream >= lo && r.stream < hi)
+                        .cloned()
+                        .collect();
+                    CombinationBest {
+                        search: cs.clone(),
+                        best: super::best(&inside).map(|r| r.eval.clone()),
+                    }
+                })
+                .collect()
+        });
+        let base_run = simulate(&ev.base)?;
+        let base_score = score_of(&base_run.summary, &spec.objective.score);
+        let (best_model, best_run) = match &best {
+            Some(b) => {
+                let model = ev
+                    .model_at_point(&Evaluator::point_of(&b.eval))
+                    .map_err(anyhow::Error::msg)?;
+                let run = simulate(&model)?;
+                (Some(model), Some(run))
+            }
+            None => (None, None),
+        };
+        Ok(OptimiseReport {
+            ev,
+            records,
+            search,
+            baselines,
+            best,
+            verdict,
+            combinations,
+            base_run,
+            base_score,
+            best_model,
+            best_run,
+            infeasible,
+            timeouts,
+            reused,
+            simulations,
+            search_wall_s,
+            wall_s,
+            threads: rayon::current_num_threads(),
+        })
+    }
+}
