@@ -13,18 +13,12 @@
 //! reports are those of a single-process run, to the last bit.
 
 use anyhow::{bail, Context, Result};
-use serde::{Deserialize, Serialize};
-use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::Mutex;
 use vamp::report::files::{write_atomic, OutLock};
 use vamp::study::evaluate::Evaluation;
-use vamp::study::journal::{hash, Journal, Mode, Shard, ShardBy};
-
-/// The folder of a study's shard journals, its plan and Slurm logs.
-pub const SHARDS: &str = "shards";
-/// The plan of a sharded study: what every shard runs.
-pub const PLAN: &str = "plan.json";
+use vamp::study::journal::{Journal, Mode, Shard, ShardBy};
+use vamp::study::shards::{self, Plan, SHARDS};
 
 /// What this process does with its study's evaluations.
 #[derive(Debug, Clone, PartialEq)]
@@ -93,7 +87,7 @@ pub fn open_sharded(out: &Path, resume: bool, by: ShardBy) -> Result<Journal> {
             let dir = out.join(SHARDS);
             std::fs::create_dir_all(&dir)
                 .with_context(|| format!("cannot create {}", dir.display()))?;
-            write_plan(out, count, by_name(by))?;
+            write_plan(out, count, shards::by_name(by))?;
             let shard = Shard { index, count, by };
             let path = dir.join(shard.file_name());
             if path.exists() && !resume {
@@ -134,44 +128,8 @@ pub fn evaluated(journal: &Journal, out: &Path) -> Result<bool> {
             Ok(true)
         }
         Mode::Merge(by) => {
-            let missing = journal.missing();
-            if !missing.is_empty() {
-                let plan = read_plan(out)?;
-                let mut by_shard: BTreeMap<usize, usize> = BTreeMap::new();
-                for m in &missing {
-                    *by_shard
-                        .entry(Shard::owner(by, plan.count, m.unit, &m.key))
-                        .or_default() += 1;
-                }
-                let owners: Vec<String> = by_shard
-                    .iter()
-                    .map(|(k, n)| format!("{n} of shard {k}/{}", plan.count))
-                    .collect();
-                let first: Vec<String> = missing
-                    .iter()
-                    .take(5)
-                    .map(|m| {
-                        format!(
-                            "stream {} request {}: {}",
-                            m.stream,
-                            m.seq,
-                            m.design.join(" ")
-                        )
-                    })
-                    .collect();
-                // journal keys name the code: shards of another build answer nothing
-                let held = journal.len();
-                let hint = if held > 0 && journal.answered() == 0 {
-                    format!(" None of the {held} evaluations in the shard journals was asked for: they were written by another build of vamp (journal keys name the code's physics fingerprint) or for another study.")
-                } else {
-                    String::new()
-                };
-                bail!(
-                    "{} evaluations are in no shard journal ({}): re-run those shards with --resume, then merge again.{hint} The first: {}",
-                    missing.len(),
-                    owners.join(", "),
-                    first.join("; ")
-                );
+            if let Some(why) = shards::missing_error(journal, out, by)? {
+                bail!("{why}");
             }
             journal.set_mode(Mode::Whole);
             Ok(false)
@@ -221,20 +179,12 @@ pub fn variants(out: &Path, reoptimise: bool) -> Result<Variants> {
 
 /// A shard has finished: record it for the merge and say what is next.
 pub fn shard_done(out: &Path, index: usize, count: usize, what: &str) -> Result<()> {
-    mark_done(out, index, count)?;
+    write_atomic(shards::done_marker(out, index, count), "finished\n")?;
     eprintln!(
         "shard {index}/{count}: {what}; when every shard has finished, run `vamp merge {}`",
         out.display()
     );
     Ok(())
-}
-
-fn done_marker(out: &Path, index: usize, count: usize) -> PathBuf {
-    out.join(SHARDS).join(format!("done-{index}-of-{count}"))
-}
-
-fn mark_done(out: &Path, index: usize, count: usize) -> Result<()> {
-    write_atomic(done_marker(out, index, count), "finished\n")
 }
 
 /// After a merged comparison's re-optimisations: an error naming every
@@ -258,32 +208,6 @@ pub fn check_merged(journals: &[(&str, &Journal)]) -> Result<()> {
     Ok(())
 }
 
-/// What every shard of a study runs, recorded in `DIR/shards/plan.json` by
-/// the first shard and checked by the others and by the merge.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Plan {
-    /// The command line without `--shard`, `--resume`, `--threads`, `--quiet`.
-    pub command: Vec<String>,
-    /// The folder the command was run from (its relative paths start there).
-    pub cwd: PathBuf,
-    /// Number of shards.
-    pub count: usize,
-    /// "key" or "stream": how evaluations are divided.
-    pub divide_by: String,
-    /// SHA-256 of the study file, to refuse a merge after it changed.
-    pub study_sha256: Option<String>,
-}
-
-impl Plan {
-    fn by(&self) -> ShardBy {
-        match self.divide_by.as_str() {
-            "stream" => ShardBy::Stream,
-            "job" => ShardBy::Job,
-            _ => ShardBy::Key,
-        }
-    }
-}
-
 /// The command line of this process, less the options that do not change
 /// the study's results.
 fn study_command() -> Vec<String> {
@@ -302,162 +226,23 @@ fn study_command() -> Vec<String> {
     out
 }
 
-/// The study file named by a command line (its first positional argument).
-fn study_file(command: &[String]) -> Option<&str> {
-    command.get(1).map(String::as_str)
-}
-
-fn sha_of(path: &Path) -> Option<String> {
-    let bytes = std::fs::read(path).ok()?;
-    Some(hash(&String::from_utf8_lossy(&bytes)))
-}
-
-fn by_name(by: ShardBy) -> &'static str {
-    match by {
-        ShardBy::Key => "key",
-        ShardBy::Stream => "stream",
-        ShardBy::Job => "job",
-    }
-}
-
-fn write_plan(out: &Path, count: usize, divide_by: &str) -> Result<()> {
-    let command = study_command();
-    let cwd = std::env::current_dir()?;
-    let plan = Plan {
-        study_sha256: study_file(&command).and_then(|s| sha_of(&cwd.join(s))),
-        command,
-        cwd,
-        count,
-        divide_by: divide_by.into(),
-    };
-    let path = out.join(SHARDS).join(PLAN);
-    if path.exists() {
-        let old = read_plan(out)?;
-        if old != plan {
-            bail!(
-                "{} is the plan of another sharded run ({} shards of `vamp {}`, run from {}); this one is {} shards of `vamp {}`: choose another --out, or remove {} to start over",
-                path.display(),
-                old.count,
-                old.command.join(" "),
-                old.cwd.display(),
-                plan.count,
-                plan.command.join(" "),
-                out.join(SHARDS).display()
-            );
-        }
-        return Ok(());
-    }
-    write_atomic(&path, serde_json::to_string_pretty(&plan)? + "\n")
-}
-
-fn read_plan(out: &Path) -> Result<Plan> {
-    let path = out.join(SHARDS).join(PLAN);
-    let text = std::fs::read_to_string(&path).with_context(|| {
-        format!(
-            "cannot read {}: is {} the --out of a study run with --shard K/N?",
-            path.display(),
-            out.display()
-        )
-    })?;
-    serde_json::from_str(&text).with_context(|| format!("in {}", path.display()))
-}
-
 /// `vamp merge DIR`: check the shard journals, then rerun the study's
 /// command over their union. Returns the command line to run.
 pub fn merge(dir: &Path, threads: Option<usize>, quiet: bool) -> Result<Vec<String>> {
-    let plan = read_plan(dir)?;
+    let plan = shards::read_plan(dir)?;
     let dir = std::fs::canonicalize(dir)?;
-    let shards = dir.join(SHARDS);
-    let mut absent = Vec::new();
-    let by_variant = plan.divide_by == "variant";
-    let mut owner: BTreeMap<String, usize> = BTreeMap::new();
-    let mut duplicated: BTreeMap<String, Vec<usize>> = BTreeMap::new();
-    let mut records = Vec::new();
-    for k in 1..=plan.count {
-        if by_variant {
-            // each variant's journal sits in its own folder, from one shard
-            if !done_marker(&dir, k, plan.count).exists() {
-                absent.push(format!("{k}/{}", plan.count));
-            }
-            continue;
-        }
-        let shard = Shard {
-            index: k,
-            count: plan.count,
-            by: plan.by(),
-        };
-        let path = shards.join(shard.file_name());
-        if !path.exists() {
-            absent.push(format!("{k}/{}", plan.count));
-            continue;
-        }
-        let mut seen = std::collections::BTreeSet::new();
-        for e in Journal::read(&path)? {
-            // a resumed shard never writes a key twice; a key in two shards is
-            // a plan that changed under the run
-            if !seen.insert(e.key.clone()) {
-                continue;
-            }
-            match owner.get(&e.key) {
-                // two jobs may ask for one design: the same record twice
-                Some(_) if plan.by() == ShardBy::Job => {}
-                Some(first) => duplicated
-                    .entry(e.key.clone())
-                    .or_insert_with(|| vec![*first])
-                    .push(k),
-                None => {
-                    owner.insert(e.key.clone(), k);
-                    records.push(e);
-                }
-            }
-        }
-    }
-    if !absent.is_empty() {
-        bail!(
-            "{}: {} {} of `vamp {}`: run {} with --shard (and --resume), then merge again",
-            shards.display(),
-            if by_variant {
-                "no finished run of shard"
-            } else {
-                "no journal from shard"
-            },
-            absent.join(", "),
-            plan.command.join(" "),
-            if absent.len() == 1 { "it" } else { "them" }
-        );
-    }
-    if !duplicated.is_empty() {
-        let list: Vec<String> = duplicated
-            .iter()
-            .take(5)
-            .map(|(key, ks)| {
-                let ks: Vec<String> = ks.iter().map(|k| k.to_string()).collect();
-                format!(
-                    "{} in shards {}",
-                    &key[..12.min(key.len())],
-                    ks.join(" and ")
-                )
-            })
-            .collect();
-        bail!(
-            "{} evaluations are in more than one shard journal ({}): the shards did not share one plan; remove {} and run the shards again",
-            duplicated.len(),
-            list.join("; "),
-            shards.display()
-        );
-    }
+    let records = shards::union(&dir, &plan)?;
     std::env::set_current_dir(&plan.cwd).with_context(|| {
         format!(
             "the shards ran from {}, which this machine cannot enter: merge on a machine that sees the same file system",
             plan.cwd.display()
         )
     })?;
-    if let (Some(study), Some(sha)) = (study_file(&plan.command), &plan.study_sha256) {
-        if sha_of(Path::new(study)).as_ref() != Some(sha) {
-            bail!(
-                "{study} changed since the shards ran: run the shards again (or restore the file)"
-            );
-        }
+    if plan.study_changed() {
+        bail!(
+            "{} changed since the shards ran: run the shards again (or restore the file)",
+            plan.study_file().unwrap_or("the study file")
+        );
     }
     set_role(Role::Merge(records));
     let mut command = vec!["vamp".to_string()];
@@ -489,4 +274,14 @@ pub fn merge(dir: &Path, threads: Option<usize>, quiet: bool) -> Result<Vec<Stri
         command.push("--quiet".into());
     }
     Ok(command)
+}
+
+/// Record this process's plan: its command line, its folder, `count` shards
+/// divided `divide_by`.
+fn write_plan(out: &Path, count: usize, divide_by: &str) -> Result<()> {
+    let plan = Plan::new(study_command(), std::env::current_dir()?, count, divide_by);
+    match shards::check_plan(out, &plan)? {
+        Some(text) => write_atomic(out.join(SHARDS).join(shards::PLAN), text),
+        None => Ok(()),
+    }
 }

@@ -348,15 +348,17 @@ pub fn run(cli: Cli) -> Result<()> {
             submit,
             args,
         } => slurm::slurm(&slurm::SlurmArgs {
-            study,
-            out,
+            job: vamp::report::slurm::JobArray {
+                study,
+                out,
+                tasks,
+                partition,
+                time,
+                cpus_per_task,
+                args,
+            },
             kind,
-            tasks,
-            partition,
-            time,
-            cpus_per_task,
             submit,
-            args,
         }),
         Command::Simulate { model, out } => {
             let m = model.load()?;

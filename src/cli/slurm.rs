@@ -1,23 +1,20 @@
 //! `vamp slurm`: a sharded study as a Slurm job array and a merge job that
 //! depends on it (`afterok`); and the thread count inside a Slurm job.
 
-use super::cluster::{SHARDABLE, SHARDS};
+use super::cluster::SHARDABLE;
 use anyhow::{bail, Context, Result};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use vamp::report::files::write_atomic;
+use vamp::report::slurm::{scripts, JobArray};
+use vamp::study::shards::SHARDS;
 
 /// Options of `vamp slurm`.
 #[derive(Debug, Clone)]
 pub struct SlurmArgs {
-    pub study: PathBuf,
-    pub out: PathBuf,
+    pub job: JobArray,
+    /// The study command (`--kind`), else inferred from the study file.
     pub kind: Option<String>,
-    pub tasks: usize,
-    pub partition: Option<String>,
-    pub time: Option<String>,
-    pub cpus_per_task: Option<usize>,
     pub submit: bool,
-    pub args: Vec<String>,
 }
 
 /// The study command that runs a study file: from `--kind`, else from its tables.
@@ -60,90 +57,17 @@ fn kind_of(study: &Path, kind: Option<&str>) -> Result<String> {
     }
 }
 
-fn shell_quote(s: &str) -> String {
-    if !s.is_empty()
-        && s.chars()
-            .all(|c| c.is_ascii_alphanumeric() || "-_./=:,+@%".contains(c))
-    {
-        s.to_string()
-    } else {
-        format!("'{}'", s.replace('\'', r"'\''"))
-    }
-}
-
-/// The job-array script and the merge job's script of a sharded study.
-pub fn scripts(a: &SlurmArgs, kind: &str, exe: &Path, cwd: &Path, out: &Path) -> (String, String) {
-    let name = a
-        .study
-        .file_stem()
-        .map_or("study".into(), |s| s.to_string_lossy().to_string());
-    let mut head = String::new();
-    let sbatch = |h: &mut String, k: &str, v: &str| {
-        h.push_str(&format!("#SBATCH --{k}={v}\n"));
-    };
-    let mut common = String::new();
-    if let Some(p) = &a.partition {
-        sbatch(&mut common, "partition", p);
-    }
-    if let Some(t) = &a.time {
-        sbatch(&mut common, "time", t);
-    }
-    if let Some(c) = a.cpus_per_task {
-        sbatch(&mut common, "cpus-per-task", &c.to_string());
-    }
-    let logs = out.join(SHARDS);
-    sbatch(&mut head, "job-name", &format!("vamp-{name}"));
-    sbatch(&mut head, "array", &format!("1-{}", a.tasks));
-    sbatch(
-        &mut head,
-        "output",
-        &logs.join("slurm-%A_%a.out").display().to_string(),
-    );
-    // the folder as the user spelt it (the task starts in `cwd`), so that
-    // the reports quote the command a single process would have run
-    let mut cmd = vec![
-        exe.display().to_string(),
-        kind.to_string(),
-        a.study.display().to_string(),
-        "--out".into(),
-        a.out.display().to_string(),
-    ];
-    cmd.extend(a.args.iter().cloned());
-    let cmd: Vec<String> = cmd.iter().map(|s| shell_quote(s)).collect();
-    let job = format!(
-        "#!/bin/bash\n# One shard of `vamp {kind} {}` per array task; vamp merge runs after them.\n{head}{common}set -euo pipefail\ncd {}\nexec {} --shard \"${{SLURM_ARRAY_TASK_ID}}/{}\" --resume --quiet\n",
-        a.study.display(),
-        shell_quote(&cwd.display().to_string()),
-        cmd.join(" "),
-        a.tasks
-    );
-    let mut mhead = String::new();
-    sbatch(&mut mhead, "job-name", &format!("vamp-{name}-merge"));
-    sbatch(
-        &mut mhead,
-        "output",
-        &logs.join("slurm-merge-%j.out").display().to_string(),
-    );
-    let merge = format!(
-        "#!/bin/bash\n# Merge the shards of `vamp {kind} {}` into one study; submitted with --dependency=afterok on the array.\n{mhead}{common}set -euo pipefail\ncd {}\nexec {} merge {} --quiet\n",
-        a.study.display(),
-        shell_quote(&cwd.display().to_string()),
-        shell_quote(&exe.display().to_string()),
-        shell_quote(&a.out.display().to_string()),
-    );
-    (job, merge)
-}
-
 /// `vamp slurm`: write `DIR/job.sbatch` and `DIR/merge.sbatch`, and with
 /// `--submit` submit both, the merge after the array (`afterok`).
-pub fn slurm(a: &SlurmArgs) -> Result<()> {
+pub fn slurm(args: &SlurmArgs) -> Result<()> {
+    let a = &args.job;
     if a.tasks == 0 {
         bail!("--tasks = 0: give at least 1 array task");
     }
     if a.cpus_per_task == Some(0) {
         bail!("--cpus-per-task = 0: give at least 1");
     }
-    let kind = kind_of(&a.study, a.kind.as_deref())?;
+    let kind = kind_of(&a.study, args.kind.as_deref())?;
     // the command line each task runs must parse
     let mut probe = vec![
         "vamp".to_string(),
@@ -175,7 +99,7 @@ pub fn slurm(a: &SlurmArgs) -> Result<()> {
         a.tasks,
         merge_path.display()
     );
-    if !a.submit {
+    if !args.submit {
         crate::outln!(
             "submit with: merge_after=$(sbatch --parsable {}) && sbatch --dependency=afterok:$merge_after {}",
             job_path.display(),

@@ -10,27 +10,9 @@ pub use range_threshold::RangeThreshold;
 
 use crate::config::{ControllerKind, Model};
 
-/// Arm-2 length and its first two time derivatives.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ArmState {
-    /// m
-    pub l2: f64,
-    /// m/s
-    pub l2_dot: f64,
-    /// m/s^2
-    pub l2_ddot: f64,
-}
-
-impl ArmState {
-    /// A constant length.
-    pub fn fixed(l2: f64) -> ArmState {
-        ArmState {
-            l2,
-            l2_dot: 0.0,
-            l2_ddot: 0.0,
-        }
-    }
-}
+/// Arm-2 length and its first two time derivatives (a model type: the
+/// mechanism's pose needs it, the controller sets it).
+pub use crate::model::mechanism::ArmState;
 
 /// A joint-1 extremum as the simulator reports it.
 #[derive(Debug, Clone, Copy, PartialEq)]

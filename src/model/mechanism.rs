@@ -9,7 +9,6 @@
 
 use super::dyad::{Dyad, GeometryError, Pose, Rates, V2};
 use crate::config::{MechanismConfig, MechanismKind};
-use crate::control::ArmState;
 
 /// A gearbox, belt or ball screw: the generator shaft turns at `G w_a`.
 #[derive(Debug, Clone, Copy)]
@@ -246,5 +245,27 @@ impl Friction {
             }
             t
         })
+    }
+}
+
+/// Arm-2 length and its first two time derivatives.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ArmState {
+    /// m
+    pub l2: f64,
+    /// m/s
+    pub l2_dot: f64,
+    /// m/s^2
+    pub l2_ddot: f64,
+}
+
+impl ArmState {
+    /// A constant length.
+    pub fn fixed(l2: f64) -> ArmState {
+        ArmState {
+            l2,
+            l2_dot: 0.0,
+            l2_ddot: 0.0,
+        }
     }
 }

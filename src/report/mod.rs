@@ -18,4 +18,5 @@ pub mod plot;
 pub mod run;
 pub mod sensitivity;
 pub mod shape;
+pub mod slurm;
 pub mod thresholds;

@@ -21,6 +21,7 @@ pub mod pareto;
 pub mod progress;
 pub mod score;
 pub mod sensitivity;
+pub mod shards;
 pub mod space;
 pub mod spec;
 pub mod thresholds;

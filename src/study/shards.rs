@@ -1,0 +1,267 @@
+//! Studies split across processes and machines: the plan a sharded study
+//! records in `DIR/shards/plan.json`, the marker a finished shard leaves, the
+//! union of the shard journals that a merge answers from, and the list of
+//! the evaluations no shard holds.
+//!
+//! A shard replays the whole study and simulates only what it owns (see
+//! [`super::journal::Shard`]); ownership depends on a design's key, its
+//! optimiser start or its job, never on timing, so the union of the shards
+//! is the journal one process would have written.
+
+use super::evaluate::Evaluation;
+use super::journal::{hash, Journal, Shard, ShardBy};
+use anyhow::{bail, Context, Result};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// The folder of a study's shard journals, its plan and Slurm logs.
+pub const SHARDS: &str = "shards";
+/// The plan of a sharded study: what every shard runs.
+pub const PLAN: &str = "plan.json";
+
+/// What every shard of a study runs, recorded in `DIR/shards/plan.json` by
+/// the first shard and checked by the others and by the merge.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Plan {
+    /// The command line without `--shard`, `--resume`, `--threads`, `--quiet`.
+    pub command: Vec<String>,
+    /// The folder the command was run from (its relative paths start there).
+    pub cwd: PathBuf,
+    /// Number of shards.
+    pub count: usize,
+    /// "key" or "stream": how evaluations are divided.
+    pub divide_by: String,
+    /// SHA-256 of the study file, to refuse a merge after it changed.
+    pub study_sha256: Option<String>,
+}
+
+impl Plan {
+    /// The plan of `count` shards of `command` (run from `cwd`), divided
+    /// `divide_by` ("key", "stream", "job" or "variant").
+    pub fn new(command: Vec<String>, cwd: PathBuf, count: usize, divide_by: &str) -> Plan {
+        Plan {
+            study_sha256: study_file(&command).and_then(|s| sha_of(&cwd.join(s))),
+            command,
+            cwd,
+            count,
+            divide_by: divide_by.into(),
+        }
+    }
+
+    /// The study file its command names (the first positional argument).
+    pub fn study_file(&self) -> Option<&str> {
+        study_file(&self.command)
+    }
+
+    /// Whether the study file (relative to the current folder) differs
+    /// from the one the shards ran.
+    pub fn study_changed(&self) -> bool {
+        match (self.study_file(), &self.study_sha256) {
+            (Some(study), Some(sha)) => sha_of(Path::new(study)).as_ref() != Some(sha),
+            _ => false,
+        }
+    }
+
+    /// How its evaluations are divided.
+    pub fn by(&self) -> ShardBy {
+        match self.divide_by.as_str() {
+            "stream" => ShardBy::Stream,
+            "job" => ShardBy::Job,
+            _ => ShardBy::Key,
+        }
+    }
+}
+
+/// The study file named by a command line (its first positional argument).
+fn study_file(command: &[String]) -> Option<&str> {
+    command.get(1).map(String::as_str)
+}
+
+fn sha_of(path: &Path) -> Option<String> {
+    let bytes = std::fs::read(path).ok()?;
+    Some(hash(&String::from_utf8_lossy(&bytes)))
+}
+
+/// How a plan names a division.
+pub fn by_name(by: ShardBy) -> &'static str {
+    match by {
+        ShardBy::Key => "key",
+        ShardBy::Stream => "stream",
+        ShardBy::Job => "job",
+    }
+}
+
+/// Check `plan` against the plan already recorded in `out` (every shard
+/// must run the same study): `Ok(None)` when it matches, the text of
+/// `plan.json` to write when there is none yet (the first shard records it).
+pub fn check_plan(out: &Path, plan: &Plan) -> Result<Option<String>> {
+    let path = out.join(SHARDS).join(PLAN);
+    if path.exists() {
+        let old = read_plan(out)?;
+        if old != *plan {
+            bail!(
+                "{} is the plan of another sharded run ({} shards of `vamp {}`, run from {}); this one is {} shards of `vamp {}`: choose another --out, or remove {} to start over",
+                path.display(),
+                old.count,
+                old.command.join(" "),
+                old.cwd.display(),
+                plan.count,
+                plan.command.join(" "),
+                out.join(SHARDS).display()
+            );
+        }
+        return Ok(None);
+    }
+    Ok(Some(serde_json::to_string_pretty(&plan)? + "\n"))
+}
+
+/// The plan recorded in `out`.
+pub fn read_plan(out: &Path) -> Result<Plan> {
+    let path = out.join(SHARDS).join(PLAN);
+    let text = std::fs::read_to_string(&path).with_context(|| {
+        format!(
+            "cannot read {}: is {} the --out of a study run with --shard K/N?",
+            path.display(),
+            out.display()
+        )
+    })?;
+    serde_json::from_str(&text).with_context(|| format!("in {}", path.display()))
+}
+
+/// The marker a finished shard leaves for the merge.
+pub fn done_marker(out: &Path, index: usize, count: usize) -> PathBuf {
+    out.join(SHARDS).join(format!("done-{index}-of-{count}"))
+}
+
+/// The union of the shard journals in `dir` (canonical), each evaluation
+/// once: an error for a shard that left nothing, or for an evaluation that
+/// two shards of a key or stream division both hold (a plan that changed
+/// under the run).
+pub fn union(dir: &Path, plan: &Plan) -> Result<Vec<Evaluation>> {
+    let shards = dir.join(SHARDS);
+    let mut absent = Vec::new();
+    let by_variant = plan.divide_by == "variant";
+    let mut owner: BTreeMap<String, usize> = BTreeMap::new();
+    let mut duplicated: BTreeMap<String, Vec<usize>> = BTreeMap::new();
+    let mut records = Vec::new();
+    for k in 1..=plan.count {
+        if by_variant {
+            // each variant's journal sits in its own folder, from one shard
+            if !done_marker(dir, k, plan.count).exists() {
+                absent.push(format!("{k}/{}", plan.count));
+            }
+            continue;
+        }
+        let shard = Shard {
+            index: k,
+            count: plan.count,
+            by: plan.by(),
+        };
+        let path = shards.join(shard.file_name());
+        if !path.exists() {
+            absent.push(format!("{k}/{}", plan.count));
+            continue;
+        }
+        let mut seen = std::collections::BTreeSet::new();
+        for e in Journal::read(&path)? {
+            // a resumed shard never writes a key twice; a key in two shards is
+            // a plan that changed under the run
+            if !seen.insert(e.key.clone()) {
+                continue;
+            }
+            match owner.get(&e.key) {
+                // two jobs may ask for one design: the same record twice
+                Some(_) if plan.by() == ShardBy::Job => {}
+                Some(first) => duplicated
+                    .entry(e.key.clone())
+                    .or_insert_with(|| vec![*first])
+                    .push(k),
+                None => {
+                    owner.insert(e.key.clone(), k);
+                    records.push(e);
+                }
+            }
+        }
+    }
+    if !absent.is_empty() {
+        bail!(
+            "{}: {} {} of `vamp {}`: run {} with --shard (and --resume), then merge again",
+            shards.display(),
+            if by_variant {
+                "no finished run of shard"
+            } else {
+                "no journal from shard"
+            },
+            absent.join(", "),
+            plan.command.join(" "),
+            if absent.len() == 1 { "it" } else { "them" }
+        );
+    }
+    if !duplicated.is_empty() {
+        let list: Vec<String> = duplicated
+            .iter()
+            .take(5)
+            .map(|(key, ks)| {
+                let ks: Vec<String> = ks.iter().map(|k| k.to_string()).collect();
+                format!(
+                    "{} in shards {}",
+                    &key[..12.min(key.len())],
+                    ks.join(" and ")
+                )
+            })
+            .collect();
+        bail!(
+            "{} evaluations are in more than one shard journal ({}): the shards did not share one plan; remove {} and run the shards again",
+            duplicated.len(),
+            list.join("; "),
+            shards.display()
+        );
+    }
+    Ok(records)
+}
+
+/// For a merge: the error that lists the evaluations the replay asked for
+/// and no shard journal holds, by owning shard; `None` when nothing is missing.
+pub fn missing_error(journal: &Journal, out: &Path, by: ShardBy) -> Result<Option<String>> {
+    let missing = journal.missing();
+    if missing.is_empty() {
+        return Ok(None);
+    }
+    let plan = read_plan(out)?;
+    let mut by_shard: BTreeMap<usize, usize> = BTreeMap::new();
+    for m in &missing {
+        *by_shard
+            .entry(Shard::owner(by, plan.count, m.unit, &m.key))
+            .or_default() += 1;
+    }
+    let owners: Vec<String> = by_shard
+        .iter()
+        .map(|(k, n)| format!("{n} of shard {k}/{}", plan.count))
+        .collect();
+    let first: Vec<String> = missing
+        .iter()
+        .take(5)
+        .map(|m| {
+            format!(
+                "stream {} request {}: {}",
+                m.stream,
+                m.seq,
+                m.design.join(" ")
+            )
+        })
+        .collect();
+    // journal keys name the code: shards of another build answer nothing
+    let held = journal.len();
+    let hint = if held > 0 && journal.answered() == 0 {
+        format!(" None of the {held} evaluations in the shard journals was asked for: they were written by another build of vamp (journal keys name the code's physics fingerprint) or for another study.")
+    } else {
+        String::new()
+    };
+    Ok(Some(format!(
+            "{} evaluations are in no shard journal ({}): re-run those shards with --resume, then merge again.{hint} The first: {}",
+            missing.len(),
+            owners.join(", "),
+            first.join("; ")
+        )))
+}
