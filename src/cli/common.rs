@@ -6,10 +6,37 @@ use anyhow::{bail, Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::Write;
 use std::path::Path;
+use std::path::PathBuf;
 use vamp::report::files;
 use vamp::study::progress::Progress;
 use vamp::study::thresholds::Timing;
 use vamp::study::Journal;
+
+/// The options every study command shares.
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct RunArgs {
+    /// Worker threads (default: all cores; inside a Slurm job, SLURM_CPUS_PER_TASK).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Continue the study from its journal in --out.
+    #[arg(long)]
+    pub resume: bool,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// A study command's file, folder and shared options.
+#[derive(Debug, Clone, clap::Args)]
+pub struct StudyArgs {
+    /// The study file (see studies/).
+    pub study: PathBuf,
+    /// Output folder for the study's tables, figures, README.md and journal.
+    #[arg(long)]
+    pub out: PathBuf,
+    #[command(flatten)]
+    pub run: RunArgs,
+}
 
 /// A progress bar for `n` evaluations, hidden when `quiet`.
 pub fn progress(n: usize, quiet: bool) -> Bar {

@@ -2,21 +2,13 @@
 //! run, analysed and ranked.
 
 use super::cluster::Variants;
-use super::common::{open_journal, open_journal_whole, pool, progress};
+use super::common::{open_journal, open_journal_whole, pool, progress, StudyArgs};
 use anyhow::{Context, Result};
 use std::path::Path;
 use std::time::Instant;
 use vamp::report;
 use vamp::study::compare::{self, ranking, Outcome};
 use vamp::study::Journal;
-
-/// Options of `vamp compare` besides the comparison file and the output folder.
-#[derive(Debug, Clone, Default)]
-pub struct CompareArgs {
-    pub resume: bool,
-    pub threads: Option<usize>,
-    pub quiet: bool,
-}
 
 /// A variant's journal: a shard's own (the variant belongs to it), or one
 /// that a merge answers from without simulating.
@@ -42,7 +34,8 @@ fn open_named_journal_for(dir: &Path, resume: bool, share: Variants) -> Result<J
 }
 
 /// Run `vamp compare`.
-pub fn compare(file: &Path, out: &Path, args: &CompareArgs) -> Result<()> {
+pub fn compare(args: &StudyArgs) -> Result<()> {
+    let (file, out) = (args.study.as_path(), args.out.as_path());
     let start = Instant::now();
     let (mut spec, mut models) = compare::load(file)?;
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
@@ -58,12 +51,12 @@ pub fn compare(file: &Path, out: &Path, args: &CompareArgs) -> Result<()> {
         .variants
         .iter()
         .map(|v| match spec.reoptimise {
-            Some(_) => open_named_journal_for(&out.join(&v.name), args.resume, share).map(Some),
+            Some(_) => open_named_journal_for(&out.join(&v.name), args.run.resume, share).map(Some),
             None => Ok(None),
         })
         .collect::<Result<_>>()?;
-    let pool = pool(args.threads)?;
-    let pb = progress(compare::run::planned_evaluations(&spec), args.quiet);
+    let pool = pool(args.run.threads)?;
+    let pb = progress(compare::run::planned_evaluations(&spec), args.run.quiet);
     let done = pool.install(|| compare::run(&spec, &models, &journals, &pb))?;
     pb.finish_and_clear();
     match share {

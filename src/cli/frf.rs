@@ -1,22 +1,21 @@
 //! `vamp frf`: the frequency response of a design, simulated from rest
 //! under a harmonic force over a band, beside the linear response.
 
-use super::common::{pool, progress};
+use super::common::{pool, progress, RunArgs, StudyArgs};
 use anyhow::Result;
-use std::path::Path;
 use std::time::Instant;
 use vamp::study::evaluate::{Evaluator, Record};
 use vamp::study::frf;
 use vamp::study::journal::ShardBy;
 
 /// Run `vamp frf`.
-pub fn frf(
-    study: &Path,
-    out: &Path,
-    threads: Option<usize>,
-    resume: bool,
-    quiet: bool,
-) -> Result<()> {
+pub fn frf(args: &StudyArgs) -> Result<()> {
+    let (study, out) = (args.study.as_path(), args.out.as_path());
+    let RunArgs {
+        threads,
+        resume,
+        quiet,
+    } = args.run;
     let (fs, spec, base) = frf::load(study)?;
     let freqs = fs.frequencies();
     let journal = super::cluster::open_sharded(out, resume, ShardBy::Key)?;

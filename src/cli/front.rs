@@ -10,9 +10,9 @@ use vamp::Model;
 
 /// Run a multi-objective study.
 pub fn front(spec: &StudySpec, base: &Model, out: &Path, args: &OptimiseArgs) -> Result<()> {
-    let journal = open_journal(out, args.resume)?;
-    let pool = pool(args.threads)?;
-    let pb = progress(spec.study.budget, args.quiet);
+    let journal = open_journal(out, args.run.resume)?;
+    let pool = pool(args.run.threads)?;
+    let pb = progress(spec.study.budget, args.run.quiet);
     let report = pool.install(|| vamp::study::front::run(spec, base, Some(&journal), &pb));
     pb.finish_and_clear();
     vamp::report::front::write(out, &report)?;

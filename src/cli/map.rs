@@ -1,28 +1,41 @@
 //! `vamp map`: a design map of a study over two of its variables, from the
 //! simulation and from the linear modal analysis, with heat maps.
 
-use super::common::{pool, progress};
+use super::common::{pool, progress, RunArgs};
 use anyhow::{bail, Result};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Instant;
 use vamp::study::evaluate::{Evaluator, Record};
 use vamp::study::journal::ShardBy;
 use vamp::study::map::{axis_variable, modal_map, simulate_map};
 
-/// Options of `vamp map` besides the study file and the folder.
-#[derive(Debug, Clone)]
+/// Options of `vamp map`.
+#[derive(Debug, Clone, clap::Args)]
 pub struct MapArgs {
+    /// The study file, e.g. studies/optimise-inertial.toml.
+    pub study: PathBuf,
+    /// The variable on the horizontal axis.
+    #[arg(long)]
     pub x: String,
+    /// The variable on the vertical axis.
+    #[arg(long)]
     pub y: String,
+    /// Output folder for map.csv, modal.csv, map.json, figures and README.md.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Grid points per axis of the simulated map (the modal map has 4x - 3).
+    #[arg(long, default_value_t = 21)]
     pub points: usize,
+    /// A best.json of `vamp optimise`: the other variables at its design.
+    #[arg(long)]
     pub at: Option<PathBuf>,
-    pub threads: Option<usize>,
-    pub resume: bool,
-    pub quiet: bool,
+    #[command(flatten)]
+    pub run: RunArgs,
 }
 
 /// Run `vamp map`.
-pub fn map(study: &Path, out: &Path, args: &MapArgs) -> Result<()> {
+pub fn map(args: &MapArgs) -> Result<()> {
+    let (study, out) = (args.study.as_path(), args.out.as_path());
     let (spec, mut base) = vamp::study::load(study)?;
     if args.points < 2 || args.points > 201 {
         bail!("--points = {}: give 2 to 201 points per axis", args.points);
@@ -40,10 +53,10 @@ pub fn map(study: &Path, out: &Path, args: &MapArgs) -> Result<()> {
     }
     let n = args.points;
     let m = 4 * n - 3;
-    let journal = super::cluster::open_sharded(out, args.resume, ShardBy::Key)?;
-    let pool = pool(args.threads)?;
+    let journal = super::cluster::open_sharded(out, args.run.resume, ShardBy::Key)?;
+    let pool = pool(args.run.threads)?;
     let start = Instant::now();
-    let pb = progress(n * n, args.quiet);
+    let pb = progress(n * n, args.run.quiet);
     pb.set_message("simulated map");
     let ev = Evaluator::new(&spec, base.clone(), Some(&journal)).with_observer(|_: &Record| {
         pb.inc(1);
@@ -54,7 +67,7 @@ pub fn map(study: &Path, out: &Path, args: &MapArgs) -> Result<()> {
         return Ok(());
     }
     let sim_wall = start.elapsed().as_secs_f64();
-    let mpb = progress(0, args.quiet);
+    let mpb = progress(0, args.run.quiet);
     mpb.set_message("modal map");
     let modal = pool.install(|| modal_map(&ev, ix, iy, m, &[]));
     mpb.finish_and_clear();

@@ -16,6 +16,7 @@ pub mod thresholds;
 
 use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand};
+use common::StudyArgs;
 use std::path::{Path, PathBuf};
 use vamp::cases::{case, CASES};
 use vamp::config::Model;
@@ -54,154 +55,29 @@ pub enum Command {
     /// List the built-in cases.
     Cases,
     /// Optimise a design: an outer optimiser over a study's variables.
-    Optimise {
-        /// The study file, e.g. studies/optimise-inertial.toml.
-        study: PathBuf,
-        /// Output folder for evaluations.csv, best.json, best.toml and figures.
-        #[arg(long)]
-        out: PathBuf,
-        /// Number of design evaluations (overrides study.budget).
-        #[arg(long)]
-        budget: Option<usize>,
-        /// Random seed (overrides study.seed).
-        #[arg(long)]
-        seed: Option<u64>,
-        /// Worker threads (default: all cores).
-        #[arg(long)]
-        threads: Option<usize>,
-        /// Continue a study from its journal in --out.
-        #[arg(long)]
-        resume: bool,
-        /// No progress bar.
-        #[arg(long)]
-        quiet: bool,
-    },
+    Optimise(optimise::OptimiseArgs),
     /// A design map: a study's objective and constraint scores on a grid of
     /// two of its variables, beside the first coupled mode's decay rate.
-    Map {
-        /// The study file, e.g. studies/optimise-inertial.toml.
-        study: PathBuf,
-        /// The variable on the horizontal axis.
-        #[arg(long)]
-        x: String,
-        /// The variable on the vertical axis.
-        #[arg(long)]
-        y: String,
-        /// Output folder for map.csv, modal.csv, map.json, figures and README.md.
-        #[arg(long)]
-        out: PathBuf,
-        /// Grid points per axis of the simulated map (the modal map has 4x - 3).
-        #[arg(long, default_value_t = 21)]
-        points: usize,
-        /// A best.json of `vamp optimise`: the other variables at its design.
-        #[arg(long)]
-        at: Option<PathBuf>,
-        /// Worker threads (default: all cores).
-        #[arg(long)]
-        threads: Option<usize>,
-        /// Continue from the journal in --out.
-        #[arg(long)]
-        resume: bool,
-        /// No progress bar.
-        #[arg(long)]
-        quiet: bool,
-    },
+    Map(map::MapArgs),
     /// The frequency response of a design: the steady amplitude under a
-    /// harmonic force over a band, simulated from rest, beside the linear one.
-    Frf {
-        /// The study file, e.g. studies/frf-inertia-free-resistor.toml.
-        study: PathBuf,
-        /// Output folder for frf.csv, frf.json, the figure and README.md.
-        #[arg(long)]
-        out: PathBuf,
-        /// Worker threads (default: all cores).
-        #[arg(long)]
-        threads: Option<usize>,
-        /// Continue from the journal in --out.
-        #[arg(long)]
-        resume: bool,
-        /// No progress bar.
-        #[arg(long)]
-        quiet: bool,
-    },
+    /// harmonic force over a band, simulated from rest, beside the linear one
+    /// (e.g. studies/frf-inertia-free-resistor.toml).
+    Frf(StudyArgs),
     /// Tune the controller threshold of each mechanism (bracketing search,
-    /// fine sweep, robust optimum, plateau) and again under other assumptions.
-    Thresholds {
-        /// The study file, e.g. studies/paper-thresholds.toml.
-        study: PathBuf,
-        /// Output folder for thresholds.json, the CSV tables, figures and README.md.
-        #[arg(long)]
-        out: PathBuf,
-        /// Worker threads (default: all cores).
-        #[arg(long)]
-        threads: Option<usize>,
-        /// Continue a study from its journal in --out.
-        #[arg(long)]
-        resume: bool,
-        /// No progress bar.
-        #[arg(long)]
-        quiet: bool,
-    },
+    /// fine sweep, robust optimum, plateau) and again under other assumptions
+    /// (e.g. studies/paper-thresholds.toml).
+    Thresholds(StudyArgs),
     /// Search the assumed parameters for a set under which the tuned
-    /// thresholds and the claims come out as the paper reports them.
-    Calibrate {
-        /// The study file, e.g. studies/paper-calibration.toml.
-        study: PathBuf,
-        /// Output folder for calibration.json, evaluations.csv, figures and README.md.
-        #[arg(long)]
-        out: PathBuf,
-        /// Worker threads (default: all cores).
-        #[arg(long)]
-        threads: Option<usize>,
-        /// Continue a study from its journals in --out.
-        #[arg(long)]
-        resume: bool,
-        /// No progress bar.
-        #[arg(long)]
-        quiet: bool,
-    },
+    /// thresholds and the claims come out as the paper reports them
+    /// (e.g. studies/paper-calibration.toml).
+    Calibrate(StudyArgs),
     /// Compare named variants of a design (each optionally re-optimised);
-    /// write a table, figures and a README that ranks them.
-    Compare {
-        /// The comparison file, e.g. studies/geometries.toml.
-        study: PathBuf,
-        /// Output folder, e.g. results/geometries.
-        #[arg(long)]
-        out: PathBuf,
-        /// Continue the re-optimisations from their journals in --out.
-        #[arg(long)]
-        resume: bool,
-        /// Worker threads (default: all cores).
-        #[arg(long)]
-        threads: Option<usize>,
-        /// No progress bar.
-        #[arg(long)]
-        quiet: bool,
-    },
+    /// write a table, figures and a README that ranks them (e.g.
+    /// studies/geometries.toml).
+    Compare(StudyArgs),
     /// Sensitivity of a study's scores to its variables: one-at-a-time
     /// sweeps, local elasticities, Morris effects or Sobol indices.
-    Sensitivity {
-        /// The study file, e.g. studies/sensitivity-inertial.toml.
-        study: PathBuf,
-        /// Output folder for the indices (CSV, JSON), figures, README.md and journal.
-        #[arg(long)]
-        out: PathBuf,
-        /// oat, local, morris or sobol (overrides sensitivity.method).
-        #[arg(long)]
-        method: Option<String>,
-        /// A best.json of `vamp optimise`: its model is the base design.
-        #[arg(long)]
-        at: Option<PathBuf>,
-        /// Continue from the journal in --out (also: add another method's results there).
-        #[arg(long)]
-        resume: bool,
-        /// Worker threads (default: all cores).
-        #[arg(long)]
-        threads: Option<usize>,
-        /// No progress bar.
-        #[arg(long)]
-        quiet: bool,
-    },
+    Sensitivity(sensitivity::SensitivityArgs),
     /// Run the paper's six cases; write their results, figures and a README
     /// that checks the paper's claims.
     Paper {
@@ -289,15 +165,14 @@ impl Command {
     /// The output folder the command writes into, if it writes one.
     pub fn out(&self) -> Option<&Path> {
         match self {
-            Command::Simulate { out, .. }
-            | Command::Optimise { out, .. }
-            | Command::Map { out, .. }
-            | Command::Frf { out, .. }
-            | Command::Thresholds { out, .. }
-            | Command::Calibrate { out, .. }
-            | Command::Compare { out, .. }
-            | Command::Sensitivity { out, .. }
-            | Command::Paper { out } => Some(out),
+            Command::Simulate { out, .. } | Command::Paper { out } => Some(out),
+            Command::Optimise(a) => Some(&a.out),
+            Command::Map(a) => Some(&a.out),
+            Command::Sensitivity(a) => Some(&a.out),
+            Command::Frf(a)
+            | Command::Thresholds(a)
+            | Command::Calibrate(a)
+            | Command::Compare(a) => Some(&a.out),
             Command::Modes { .. }
             | Command::Cases
             | Command::Merge { .. }
@@ -313,13 +188,13 @@ pub fn run(cli: Cli) -> Result<()> {
     if let Some(s) = &cli.shard {
         if !matches!(
             cli.command,
-            Command::Sensitivity { .. }
-                | Command::Map { .. }
-                | Command::Frf { .. }
-                | Command::Optimise { .. }
-                | Command::Thresholds { .. }
-                | Command::Calibrate { .. }
-                | Command::Compare { .. }
+            Command::Sensitivity(_)
+                | Command::Map(_)
+                | Command::Frf(_)
+                | Command::Optimise(_)
+                | Command::Thresholds(_)
+                | Command::Calibrate(_)
+                | Command::Compare(_)
         ) {
             anyhow::bail!("--shard applies to the study commands only, not to this one");
         }
@@ -391,119 +266,13 @@ pub fn run(cli: Cli) -> Result<()> {
             Ok(())
         }
         Command::Paper { out } => paper::paper(&out),
-        Command::Thresholds {
-            study,
-            out,
-            threads,
-            resume,
-            quiet,
-        } => thresholds::thresholds(
-            &study,
-            &out,
-            &thresholds::StudyArgs {
-                threads,
-                resume,
-                quiet,
-            },
-        ),
-        Command::Calibrate {
-            study,
-            out,
-            threads,
-            resume,
-            quiet,
-        } => thresholds::calibrate(
-            &study,
-            &out,
-            &thresholds::StudyArgs {
-                threads,
-                resume,
-                quiet,
-            },
-        ),
-        Command::Optimise {
-            study,
-            out,
-            budget,
-            seed,
-            threads,
-            resume,
-            quiet,
-        } => optimise::optimise(
-            &study,
-            &out,
-            &optimise::OptimiseArgs {
-                budget,
-                seed,
-                threads,
-                resume,
-                quiet,
-            },
-        ),
-        Command::Frf {
-            study,
-            out,
-            threads,
-            resume,
-            quiet,
-        } => frf::frf(&study, &out, threads, resume, quiet),
-        Command::Map {
-            study,
-            x,
-            y,
-            out,
-            points,
-            at,
-            threads,
-            resume,
-            quiet,
-        } => map::map(
-            &study,
-            &out,
-            &map::MapArgs {
-                x,
-                y,
-                points,
-                at,
-                threads,
-                resume,
-                quiet,
-            },
-        ),
-        Command::Compare {
-            study,
-            out,
-            resume,
-            threads,
-            quiet,
-        } => compare::compare(
-            &study,
-            &out,
-            &compare::CompareArgs {
-                resume,
-                threads,
-                quiet,
-            },
-        ),
-        Command::Sensitivity {
-            study,
-            out,
-            method,
-            at,
-            resume,
-            threads,
-            quiet,
-        } => sensitivity::sensitivity(
-            &study,
-            &out,
-            &sensitivity::SensitivityArgs {
-                method,
-                at,
-                threads,
-                resume,
-                quiet,
-            },
-        ),
+        Command::Thresholds(a) => thresholds::thresholds(&a),
+        Command::Calibrate(a) => thresholds::calibrate(&a),
+        Command::Optimise(a) => optimise::optimise(&a),
+        Command::Frf(a) => frf::frf(&a),
+        Command::Map(a) => map::map(&a),
+        Command::Compare(a) => compare::compare(&a),
+        Command::Sensitivity(a) => sensitivity::sensitivity(&a),
         Command::Cases => {
             for c in CASES {
                 crate::outln!("{:<24} {}", c.name, c.about);

@@ -1,25 +1,34 @@
 //! `vamp optimise`: run a study's optimiser with a progress bar, then write
 //! the evaluations, the best design and its figures.
 
-use super::common::{open_journal, pool, progress};
+use super::common::{open_journal, pool, progress, RunArgs};
 use anyhow::{bail, Result};
-use std::path::Path;
+use std::path::PathBuf;
 use vamp::study::journal::ShardBy;
 use vamp::study::optimise;
 use vamp::study::spec::Method;
 
-/// Options of `vamp optimise` besides the study file.
-#[derive(Debug, Clone, Default)]
+/// Options of `vamp optimise`.
+#[derive(Debug, Clone, clap::Args)]
 pub struct OptimiseArgs {
+    /// The study file, e.g. studies/optimise-inertial.toml.
+    pub study: PathBuf,
+    /// Output folder for evaluations.csv, best.json, best.toml and figures.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Number of design evaluations (overrides study.budget).
+    #[arg(long)]
     pub budget: Option<usize>,
+    /// Random seed (overrides study.seed).
+    #[arg(long)]
     pub seed: Option<u64>,
-    pub threads: Option<usize>,
-    pub resume: bool,
-    pub quiet: bool,
+    #[command(flatten)]
+    pub run: RunArgs,
 }
 
 /// Run `vamp optimise`.
-pub fn optimise(study: &Path, out: &Path, args: &OptimiseArgs) -> Result<()> {
+pub fn optimise(args: &OptimiseArgs) -> Result<()> {
+    let (study, out) = (args.study.as_path(), args.out.as_path());
     let (mut spec, base) = vamp::study::load(study)?;
     if let Some(b) = args.budget {
         if b == 0 {
@@ -38,12 +47,12 @@ pub fn optimise(study: &Path, out: &Path, args: &OptimiseArgs) -> Result<()> {
     }
     // Nelder-Mead's starts are independent: a shard runs a share of them
     let journal = if spec.optimiser.method == Method::NelderMead {
-        super::cluster::open_sharded(out, args.resume, ShardBy::Stream)?
+        super::cluster::open_sharded(out, args.run.resume, ShardBy::Stream)?
     } else {
-        open_journal(out, args.resume)?
+        open_journal(out, args.run.resume)?
     };
-    let pool = pool(args.threads)?;
-    let pb = progress(spec.study.budget, args.quiet);
+    let pool = pool(args.run.threads)?;
+    let pb = progress(spec.study.budget, args.run.quiet);
     let searched = pool.install(|| optimise::search(&spec, &base, Some(&journal), &pb));
     if super::cluster::evaluated(&journal, out)? {
         pb.finish_and_clear();
