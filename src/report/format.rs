@@ -16,6 +16,24 @@ pub fn o4(v: Option<f64>) -> String {
     v.map(f4).unwrap_or_else(|| "n/a".into())
 }
 
+/// A number for a table: 4 significant digits, or "n/a".
+pub fn sig4(v: Option<f64>) -> String {
+    match v {
+        None => "n/a".into(),
+        Some(0.0) => "0".into(),
+        Some(x) if !x.is_finite() => format!("{x}"),
+        Some(x) => {
+            let mag = x.abs().log10().floor() as i32;
+            if (-3..5).contains(&mag) {
+                let decimals = (3 - mag).max(0) as usize;
+                format!("{x:.decimals$}")
+            } else {
+                format!("{x:.3e}")
+            }
+        }
+    }
+}
+
 /// Three decimals with the sign always written.
 pub fn signed3(v: f64) -> String {
     format!("{v:+.3}")
@@ -50,6 +68,17 @@ pub fn study_number(v: f64) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn four_significant_digits() {
+        assert_eq!(sig4(None), "n/a");
+        assert_eq!(sig4(Some(0.0)), "0");
+        assert_eq!(sig4(Some(1.23456)), "1.235");
+        assert_eq!(sig4(Some(-0.012345)), "-0.01235");
+        assert_eq!(sig4(Some(12345.6)), "12346");
+        assert_eq!(sig4(Some(2.5e-5)), "2.500e-5");
+        assert_eq!(sig4(Some(f64::INFINITY)), "inf");
+    }
 
     #[test]
     fn fixed_forms() {

@@ -35,23 +35,7 @@ fn unit(score: &str) -> &'static str {
         .map_or("", |(_, u)| u)
 }
 
-/// A number for a table: 4 significant digits, or "n/a".
-pub fn num(v: Option<f64>) -> String {
-    match v {
-        None => "n/a".into(),
-        Some(0.0) => "0".into(),
-        Some(x) if !x.is_finite() => format!("{x}"),
-        Some(x) => {
-            let mag = x.abs().log10().floor() as i32;
-            if (-3..5).contains(&mag) {
-                let decimals = (3 - mag).max(0) as usize;
-                format!("{x:.decimals$}")
-            } else {
-                format!("{x:.3e}")
-            }
-        }
-    }
-}
+pub use crate::report::format::sig4 as num;
 
 /// The active variables of a design in words.
 pub fn design_words(ev: &Evaluator<'_>, e: &Evaluation) -> String {

@@ -9,18 +9,7 @@ use crate::study::sensitivity::sobol::SobolResult;
 use crate::study::sensitivity::Method;
 use std::fmt::Write as _;
 
-/// A number with 4 significant digits, or "n/a".
-fn num(v: Option<f64>) -> String {
-    match v {
-        None => "n/a".into(),
-        Some(0.0) => "0".into(),
-        Some(x) if x.is_finite() && (1e-3..1e5).contains(&x.abs()) => {
-            let decimals = (3 - x.abs().log10().floor() as i32).clamp(0, 6) as usize;
-            format!("{x:.decimals$}")
-        }
-        Some(x) => format!("{x:.3e}"),
-    }
-}
+use crate::report::format::sig4 as num;
 
 /// A location with its bracket, with the digits the bracket resolves.
 fn located(at: f64, bracket: &[f64; 2]) -> String {
