@@ -1,0 +1,135 @@
+//! Study files: the base design, the variables with their bounds, the
+//! objective (nominal or robust), constraints, the optimiser and the budget.
+//!
+//! A study is a TOML file (see `studies/`); unknown keys are rejected with
+//! their full path, and every value is checked with the key named.
+
+mod load;
+mod objective;
+mod optimiser;
+mod validate;
+mod variable;
+
+pub use load::{in_file, load, overlay_file, read_file};
+pub use objective::{Constraint, Objective, Robust, Sense, SCORES};
+pub use optimiser::{Method, Optimiser};
+pub use variable::{require_numeric, validate_variables, Variable};
+
+use crate::config::ConfigError;
+use serde::{Deserialize, Serialize};
+use std::path::PathBuf;
+
+/// `[study]`: name, seed and evaluation budget.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StudyInfo {
+    pub name: String,
+    #[serde(default = "default_seed")]
+    pub seed: u64,
+    /// Number of design evaluations (each may run several simulations).
+    #[serde(default = "default_budget")]
+    pub budget: usize,
+}
+
+fn default_seed() -> u64 {
+    1
+}
+fn default_budget() -> usize {
+    200
+}
+
+/// `[base]`: the design the variables are applied to.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct Base {
+    /// A built-in case name.
+    pub case: Option<String>,
+    /// A model file, relative to the study file.
+    pub model: Option<PathBuf>,
+    /// Overrides `KEY=VALUE` applied last.
+    #[serde(default)]
+    pub set: Vec<String>,
+}
+
+/// `[evaluation]`: limits and the infeasibility rule.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EvaluationSettings {
+    /// Wall-clock limit of one simulation, s; a run past it is a failure.
+    #[serde(default = "default_wall")]
+    pub wall_limit_s: f64,
+    /// Cost of an infeasible design before its violation is added (see `study::evaluate`).
+    #[serde(default)]
+    pub penalty: f64,
+}
+
+fn default_wall() -> f64 {
+    60.0
+}
+
+impl Default for EvaluationSettings {
+    fn default() -> Self {
+        EvaluationSettings {
+            wall_limit_s: default_wall(),
+            penalty: 0.0,
+        }
+    }
+}
+
+/// A whole study file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StudySpec {
+    pub study: StudyInfo,
+    #[serde(default)]
+    pub base: Base,
+    #[serde(rename = "variable")]
+    pub variables: Vec<Variable>,
+    #[serde(default)]
+    pub objective: Objective,
+    #[serde(default, rename = "constraint")]
+    pub constraints: Vec<Constraint>,
+    #[serde(default)]
+    pub optimiser: Optimiser,
+    #[serde(default)]
+    pub evaluation: EvaluationSettings,
+    /// `[sensitivity]`: the settings of `vamp sensitivity`.
+    #[serde(default)]
+    pub sensitivity: Option<crate::study::sensitivity::SensitivitySettings>,
+}
+
+impl StudySpec {
+    /// Parse a study from TOML text.
+    pub fn from_toml_str(text: &str) -> Result<StudySpec, ConfigError> {
+        crate::config::from_toml_str(text)
+    }
+
+    /// Whether any variable is a controller setting (robust objective by default).
+    pub fn has_controller_variable(&self) -> bool {
+        self.variables
+            .iter()
+            .any(|v| v.key.starts_with("controller."))
+    }
+
+    /// The robust mode in force.
+    pub fn robust(&self) -> Robust {
+        self.objective
+            .robust
+            .unwrap_or(if self.has_controller_variable() {
+                Robust::Mean
+            } else {
+                Robust::None
+            })
+    }
+
+    /// Ensemble size in force (0 without a robust objective).
+    pub fn members(&self) -> usize {
+        match self.robust() {
+            Robust::None => 0,
+            _ => self
+                .objective
+                .members
+                .unwrap_or(self.objective.amplitude_factors.len()),
+        }
+    }
+}

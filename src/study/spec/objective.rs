@@ -1,0 +1,119 @@
+//! `[objective]` and `[[constraint]]`: the score or scores sought, their
+//! senses and robust form, and the scores a study may name.
+
+use crate::config::{bad, ConfigError};
+use serde::{Deserialize, Serialize};
+
+/// Which sense the objective is optimised in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Sense {
+    Maximise,
+    Minimise,
+}
+
+/// How the ensemble of perturbed runs is summarised.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Robust {
+    /// The nominal design alone.
+    None,
+    /// The mean over the ensemble.
+    Mean,
+    /// A low quantile over the ensemble (`objective.quantile`).
+    Quantile,
+}
+
+/// `[objective]`: the score optimised and its robust form; or, with
+/// `scores` and `senses`, two or three scores whose trade-off front is sought.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Objective {
+    #[serde(default = "default_score")]
+    pub score: String,
+    #[serde(default = "default_sense")]
+    pub sense: Sense,
+    /// Two or three scores of a multi-objective study (a Pareto front).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub scores: Option<Vec<String>>,
+    /// The sense of each of `scores`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub senses: Option<Vec<Sense>>,
+    /// Reference point of the hypervolume, one value per score (default:
+    /// the worst feasible value of each score on the front, widened by 10 %).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reference: Option<Vec<f64>>,
+    /// Default: "mean" when a controller key is a variable, else "none".
+    pub robust: Option<Robust>,
+    /// Quantile of the ensemble for `robust = "quantile"`.
+    #[serde(default = "default_quantile")]
+    pub quantile: f64,
+    /// Factors on `initial.w_attach`, one ensemble member each (cycled if
+    /// `members` is larger).
+    #[serde(default = "default_factors")]
+    pub amplitude_factors: Vec<f64>,
+    /// Relative jitter of every variable, uniform in [-jitter, +jitter].
+    #[serde(default = "default_jitter")]
+    pub jitter: f64,
+    /// Ensemble size; default: the number of amplitude factors.
+    pub members: Option<usize>,
+}
+
+fn default_score() -> String {
+    "decay_rate_energy".into()
+}
+fn default_sense() -> Sense {
+    Sense::Maximise
+}
+fn default_quantile() -> f64 {
+    0.25
+}
+fn default_factors() -> Vec<f64> {
+    vec![0.9, 1.0, 1.1]
+}
+fn default_jitter() -> f64 {
+    0.01
+}
+
+impl Default for Objective {
+    fn default() -> Self {
+        Objective {
+            score: default_score(),
+            sense: default_sense(),
+            scores: None,
+            senses: None,
+            reference: None,
+            robust: None,
+            quantile: default_quantile(),
+            amplitude_factors: default_factors(),
+            jitter: default_jitter(),
+            members: None,
+        }
+    }
+}
+
+/// `[[constraint]]`: a bound on another score (a run must also end `ok`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Constraint {
+    pub score: String,
+    pub min: Option<f64>,
+    pub max: Option<f64>,
+}
+
+/// Scores a study can optimise or constrain, with their units.
+pub const SCORES: [(&str, &str); crate::study::score::TABLE.len()] =
+    crate::study::score::NAMES_AND_UNITS;
+
+pub(super) fn check_score(key: &str, name: &str) -> Result<(), ConfigError> {
+    if SCORES.iter().any(|(s, _)| *s == name) {
+        Ok(())
+    } else {
+        let names: Vec<&str> = SCORES.iter().map(|(s, _)| *s).collect();
+        Err(bad(
+            key,
+            name,
+            format!("must be one of {}", names.join(", ")),
+        ))
+    }
+}

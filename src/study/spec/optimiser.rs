@@ -1,0 +1,115 @@
+//! `[optimiser]`: which method drives the search, its settings and their
+//! checks.
+
+use crate::config::{bad, ConfigError};
+use serde::{Deserialize, Serialize};
+
+/// Which optimiser drives the study.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Method {
+    /// Particle swarm, each swarm's evaluations in parallel.
+    ParticleSwarm,
+    /// Nelder-Mead from several starts, the starts in parallel.
+    NelderMead,
+    /// Brent's bracketing method (one variable).
+    Brent,
+    /// Golden-section search (one variable).
+    GoldenSection,
+}
+
+/// `[optimiser]`: the method and its settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Optimiser {
+    #[serde(default = "default_method")]
+    pub method: Method,
+    /// Particles of the swarm.
+    #[serde(default = "default_particles")]
+    pub particles: usize,
+    /// Nelder-Mead starts.
+    #[serde(default = "default_starts")]
+    pub starts: usize,
+    /// Convergence tolerance in unit coordinates (Nelder-Mead, Brent, golden section).
+    #[serde(default = "default_tolerance")]
+    pub tolerance: f64,
+    /// Mixed spaces: up to this many combinations of the categorical
+    /// variables are searched one by one; more, by a relaxed swarm.
+    #[serde(default = "default_max_combinations")]
+    pub max_combinations: usize,
+    /// Population of NSGA-II (multi-objective studies).
+    #[serde(default = "default_population")]
+    pub population: usize,
+}
+
+fn default_population() -> usize {
+    40
+}
+
+fn default_max_combinations() -> usize {
+    16
+}
+
+fn default_method() -> Method {
+    Method::ParticleSwarm
+}
+fn default_particles() -> usize {
+    16
+}
+fn default_starts() -> usize {
+    4
+}
+fn default_tolerance() -> f64 {
+    1e-4
+}
+
+impl Default for Optimiser {
+    fn default() -> Self {
+        Optimiser {
+            method: default_method(),
+            particles: default_particles(),
+            starts: default_starts(),
+            tolerance: default_tolerance(),
+            max_combinations: default_max_combinations(),
+            population: default_population(),
+        }
+    }
+}
+
+impl Optimiser {
+    /// Check the settings for a search over `dims` variables.
+    pub fn validate(&self, dims: usize) -> Result<(), ConfigError> {
+        if matches!(self.method, Method::Brent | Method::GoldenSection) && dims != 1 {
+            return Err(bad(
+                "optimiser.method",
+                format!("{:?}", self.method),
+                format!("is for one variable; this study has {dims}"),
+            ));
+        }
+        if self.particles < 2 {
+            return Err(bad(
+                "optimiser.particles",
+                self.particles,
+                "must be at least 2",
+            ));
+        }
+        if self.population < 4 {
+            return Err(bad(
+                "optimiser.population",
+                self.population,
+                "must be at least 4",
+            ));
+        }
+        if self.starts < 1 {
+            return Err(bad("optimiser.starts", self.starts, "must be at least 1"));
+        }
+        if !(self.tolerance > 0.0 && self.tolerance < 0.5) {
+            return Err(bad(
+                "optimiser.tolerance",
+                self.tolerance,
+                "must be in (0, 0.5)",
+            ));
+        }
+        Ok(())
+    }
+}

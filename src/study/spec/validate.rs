@@ -1,0 +1,127 @@
+//! The checks of a whole study file, each problem reported with its key;
+//! the base model is checked when it is resolved.
+
+use super::objective::check_score;
+use super::{validate_variables, Method, Robust, StudySpec};
+use crate::config::{bad, ConfigError};
+
+impl StudySpec {
+    /// Check the study's own values; the base model is checked when resolved.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        if self.study.budget < 1 {
+            return Err(bad("study.budget", self.study.budget, "must be at least 1"));
+        }
+        validate_variables(&self.variables, "study")?;
+        check_score("objective.score", &self.objective.score)?;
+        if let Some(scores) = &self.objective.scores {
+            if !(2..=3).contains(&scores.len()) {
+                return Err(bad(
+                    "objective.scores",
+                    format!("{scores:?}"),
+                    "a trade-off front takes two or three scores",
+                ));
+            }
+            for (i, s) in scores.iter().enumerate() {
+                check_score(&format!("objective.scores[{i}]"), s)?;
+                if scores[..i].contains(s) {
+                    return Err(bad(&format!("objective.scores[{i}]"), s, "appears twice"));
+                }
+            }
+            match &self.objective.senses {
+                None => {
+                    return Err(bad(
+                        "objective.senses",
+                        "missing",
+                        format!(
+                            "give one sense (\"maximise\" or \"minimise\") per score: {} scores",
+                            scores.len()
+                        ),
+                    ))
+                }
+                Some(s) if s.len() != scores.len() => {
+                    return Err(bad(
+                        "objective.senses",
+                        format!("{} senses", s.len()),
+                        format!(
+                            "conflicts with objective.scores: give one sense per score ({})",
+                            scores.len()
+                        ),
+                    ))
+                }
+                _ => {}
+            }
+            if let Some(r) = &self.objective.reference {
+                if r.len() != scores.len() || r.iter().any(|v| !v.is_finite()) {
+                    return Err(bad(
+                        "objective.reference",
+                        format!("{r:?}"),
+                        format!("must give one finite value per score ({})", scores.len()),
+                    ));
+                }
+            }
+        } else if self.objective.senses.is_some() || self.objective.reference.is_some() {
+            return Err(bad(
+                "objective.senses",
+                "given",
+                "senses and reference belong to a multi-objective study: give objective.scores too",
+            ));
+        }
+        let o = &self.objective;
+        if !(o.quantile > 0.0 && o.quantile < 1.0) {
+            return Err(bad("objective.quantile", o.quantile, "must be in (0, 1)"));
+        }
+        if o.amplitude_factors.is_empty() || o.amplitude_factors.iter().any(|f| !(*f > 0.0)) {
+            return Err(bad(
+                "objective.amplitude_factors",
+                format!("{:?}", o.amplitude_factors),
+                "must be a non-empty list of positive factors",
+            ));
+        }
+        if !(o.jitter >= 0.0 && o.jitter < 0.5) {
+            return Err(bad("objective.jitter", o.jitter, "must be in [0, 0.5)"));
+        }
+        if self.robust() != Robust::None && self.members() < 1 {
+            return Err(bad("objective.members", 0, "must be at least 1"));
+        }
+        for (i, c) in self.constraints.iter().enumerate() {
+            check_score(&format!("constraint[{i}].score"), &c.score)?;
+            if c.min.is_none() && c.max.is_none() {
+                return Err(bad(
+                    &format!("constraint[{i}]"),
+                    &c.score,
+                    "needs min or max",
+                ));
+            }
+        }
+        let mixed = self
+            .variables
+            .iter()
+            .any(|v| v.is_categorical() || v.when.is_some());
+        if mixed {
+            // each combination's numeric subspace picks its own method (see study::mixed)
+            let numeric = self.variables.iter().filter(|v| v.has_range()).count();
+            let mut op = self.optimiser.clone();
+            if matches!(op.method, Method::Brent | Method::GoldenSection) && numeric > 1 {
+                op.method = Method::ParticleSwarm;
+            }
+            op.validate(numeric.max(1))?;
+        } else {
+            self.optimiser.validate(self.variables.len())?;
+        }
+        if !(self.evaluation.wall_limit_s > 0.0) {
+            return Err(bad(
+                "evaluation.wall_limit_s",
+                self.evaluation.wall_limit_s,
+                "must be > 0 s",
+            ));
+        }
+        if !self.evaluation.penalty.is_finite() {
+            return Err(bad(
+                "evaluation.penalty",
+                self.evaluation.penalty,
+                "must be finite",
+            ));
+        }
+        Ok(())
+    }
+}
