@@ -1,0 +1,263 @@
+//! Evaluating one design: the nominal run, the robust ensemble of perturbed
+//! runs (in parallel), the constraints, and the cost the optimiser sees.
+//!
+//! Feasibility and the penalty rule, explicitly:
+//! - a design is feasible when its nominal run ends with status `ok`, every
+//!   constraint holds, the objective score exists, and (robust objective)
+//!   every ensemble member also ends `ok` with an objective score;
+//! - the optimiser minimises `cost`: `-objective` for a maximised score,
+//!   `+objective` for a minimised one;
+//! - an infeasible design costs `evaluation.penalty + violation`, with the
+//!   violation 3 for a design the model rejects, 2 for a diverged run or
+//!   one stopped by the wall-clock limit (status "timeout", never journaled),
+//!   `1 + (1 - t_limit / T)` for a run that hit the hard limit at `t_limit`
+//!   (earlier is worse), 1 for a missing score, plus, per violated
+//!   constraint, its shortfall relative to the bound. With the default
+//!   penalty 0 an infeasible design ranks below every design whose
+//!   maximised score is positive, and the violation still points the search
+//!   towards feasibility.
+//!
+//! The record keeps the status and the reason; the cost is only what the
+//! optimiser is told.
+
+mod cache;
+mod judge;
+mod record;
+
+pub use judge::{score_of, summarise};
+pub use record::{EvalStatus, Evaluation, Member, Record};
+
+use super::journal::Journal;
+use super::space::{Level, Point, Space};
+use super::spec::StudySpec;
+use crate::config::Model;
+use crate::sim::{simulate_with, RunOptions, Summary};
+use rand::{Rng, SeedableRng};
+use rand_xoshiro::Xoshiro256PlusPlus;
+use rayon::prelude::*;
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex, OnceLock};
+use std::time::Instant;
+
+/// One evaluation that several requests of the same model wait for.
+type Shared = Arc<OnceLock<Evaluation>>;
+
+/// Called after every evaluation (progress display, live output).
+type Observer<'a> = Box<dyn Fn(&Record) + Send + Sync + 'a>;
+
+/// Evaluates designs of one study, with its journal and log.
+pub struct Evaluator<'a> {
+    pub spec: &'a StudySpec,
+    pub base: Model,
+    /// The study's variables as a (possibly mixed) design space.
+    pub space: Space,
+    pub members: Vec<Member>,
+    journal: Option<&'a Journal>,
+    prefix: String,
+    log: Mutex<Vec<Record>>,
+    /// This run's evaluations by key: a design requested twice is simulated once.
+    done: Mutex<HashMap<String, Shared>>,
+    observer: Option<Observer<'a>>,
+    /// Which of a study's independent searches this evaluator serves (see
+    /// [`super::journal::ShardBy::Job`]).
+    job: usize,
+}
+
+impl<'a> Evaluator<'a> {
+    /// An evaluator for `spec` over `base`, journaling to `journal`; its
+    /// journal keys name this build's physics fingerprint.
+    pub fn new(spec: &'a StudySpec, base: Model, journal: Option<&'a Journal>) -> Evaluator<'a> {
+        Evaluator::for_code(spec, base, journal, crate::provenance::FINGERPRINT)
+    }
+
+    /// As [`Evaluator::new`], with the journal keys naming `code` instead of
+    /// this build's fingerprint: every key changes with it, so a journal
+    /// written by other code answers nothing.
+    pub fn for_code(
+        spec: &'a StudySpec,
+        base: Model,
+        journal: Option<&'a Journal>,
+        code: &str,
+    ) -> Evaluator<'a> {
+        let n = spec.members();
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(spec.study.seed ^ 0x9e37_79b9_7f4a_7c15);
+        let factors = &spec.objective.amplitude_factors;
+        let j = spec.objective.jitter;
+        let members: Vec<Member> = (0..n)
+            .map(|m| Member {
+                amplitude: factors[m % factors.len()],
+                jitter: spec
+                    .variables
+                    .iter()
+                    .map(|_| {
+                        if j > 0.0 {
+                            rng.random_range(-j..=j)
+                        } else {
+                            0.0
+                        }
+                    })
+                    .collect(),
+            })
+            .collect();
+        let prefix = format!(
+            "vamp {code}\nobjective {}\nrobust {:?}\nmembers {}\nconstraints {}\npenalty {}\nwall {}\n",
+            serde_json::to_string(&spec.objective).unwrap_or_default(),
+            spec.robust(),
+            serde_json::to_string(&members).unwrap_or_default(),
+            serde_json::to_string(&spec.constraints).unwrap_or_default(),
+            spec.evaluation.penalty,
+            spec.evaluation.wall_limit_s,
+        );
+        Evaluator {
+            spec,
+            space: Space::unchecked(&spec.variables),
+            base,
+            members,
+            journal,
+            prefix,
+            log: Mutex::new(Vec::new()),
+            done: Mutex::new(HashMap::new()),
+            observer: None,
+            job: 0,
+        }
+    }
+
+    /// This evaluator serves job `job` of its study: with shards divided by
+    /// job, all of its evaluations belong to one shard.
+    pub fn for_job(mut self, job: usize) -> Self {
+        self.job = job;
+        self
+    }
+
+    /// Call `f` after every evaluation (progress display, live output).
+    pub fn with_observer(mut self, f: impl Fn(&Record) + Send + Sync + 'a) -> Self {
+        self.observer = Some(Box::new(f));
+        self
+    }
+
+    /// The model of a design given by physical values (every variable a number).
+    pub fn model_at(&self, values: &[f64]) -> Result<Model, String> {
+        self.model_at_point(&Point::numbers(values))
+    }
+
+    /// The model of a design: its active variables applied to the base.
+    pub fn model_at_point(&self, p: &Point) -> Result<Model, String> {
+        self.model_with(p, &[])
+    }
+
+    /// The model of a design with further `KEY=VALUE` overrides on top
+    /// (a baseline outside the design space, such as the controller off).
+    pub fn model_with(&self, p: &Point, extra: &[String]) -> Result<Model, String> {
+        let mut sets = self.space.sets(p);
+        sets.extend_from_slice(extra);
+        let m = self.base.with_overrides(&sets).map_err(|e| e.to_string())?;
+        m.validate().map_err(|e| e.to_string())?;
+        Ok(m)
+    }
+
+    /// The design an evaluation record describes.
+    pub fn point_of(e: &Evaluation) -> Point {
+        if e.levels.is_empty() {
+            Point::numbers(&e.values)
+        } else {
+            Point {
+                values: e.values.clone(),
+                levels: e.levels.clone(),
+            }
+        }
+    }
+
+    /// Evaluate the design at unit coordinates `unit` (every variable
+    /// numeric), tagged (stream, seq).
+    pub fn evaluate(&self, stream: usize, seq: usize, unit: &[f64]) -> Evaluation {
+        let values: Vec<f64> = self
+            .spec
+            .variables
+            .iter()
+            .zip(unit)
+            .map(|(v, u)| v.value(*u))
+            .collect();
+        self.evaluate_point(stream, seq, &Point::numbers(&values))
+    }
+
+    /// Evaluate a design of the mixed space, tagged (stream, seq).
+    pub fn evaluate_point(&self, stream: usize, seq: usize, p: &Point) -> Evaluation {
+        self.evaluate_with(stream, seq, p, &[])
+    }
+
+    /// Evaluate a design with further overrides on top, tagged (stream, seq).
+    pub fn evaluate_with(
+        &self,
+        stream: usize,
+        seq: usize,
+        p: &Point,
+        extra: &[String],
+    ) -> Evaluation {
+        let (eval, reused) = self.evaluate_values(stream, seq, p, extra);
+        let rec = Record {
+            stream,
+            seq,
+            eval: eval.clone(),
+            reused,
+        };
+        if let Some(f) = &self.observer {
+            f(&rec);
+        }
+        self.log.lock().expect("log lock").push(rec);
+        eval
+    }
+
+    /// Simulate a design and its ensemble, judge it and journal it.
+    fn compute(&self, key: String, p: &Point, extra: &[String], model: Model) -> Evaluation {
+        let spec = self.spec;
+        let start = Instant::now();
+        // the nominal design and its perturbed members, in parallel; only
+        // real-valued numbers are jittered (not choices, not integers)
+        let mut models = vec![Ok(model.clone())];
+        for m in &self.members {
+            let mut perturbed = p.clone();
+            for (i, v) in spec.variables.iter().enumerate() {
+                if p.levels[i] == Level::Number && !v.integer {
+                    perturbed.values[i] = (p.values[i] * (1.0 + m.jitter[i])).clamp(v.min, v.max);
+                }
+            }
+            models.push(self.model_with(&perturbed, extra).and_then(|mm| {
+                let w = mm.initial.w_attach * m.amplitude;
+                mm.with_overrides(&[format!("initial.w_attach={w:?}")])
+                    .map_err(|e| e.to_string())
+            }));
+        }
+        let opts = RunOptions {
+            wall_limit_s: Some(spec.evaluation.wall_limit_s),
+        };
+        let runs: Vec<Result<Summary, String>> = models
+            .par_iter()
+            .map(|m| {
+                let m = m.as_ref().map_err(|e| e.clone())?;
+                simulate_with(m, opts)
+                    .map(|r| r.summary)
+                    .map_err(|e| e.to_string())
+            })
+            .collect();
+        let e = self.judge(key, p, &runs, start.elapsed().as_secs_f64());
+        // a run stopped by the wall-clock limit says nothing about the
+        // design: keep it out of the journal, so that a resume runs it again
+        if e.status == EvalStatus::Timeout {
+            return e;
+        }
+        if let Some(j) = self.journal {
+            // the study goes on; the journal keeps the failure for its owner to report
+            if let Err(err) = j.append(&e) {
+                j.note_write_failure(format!("{err:#}"));
+            }
+        }
+        e
+    }
+
+    /// Every evaluation so far, in the optimiser's request order.
+    pub fn records(&self) -> Vec<Record> {
+        let mut v = self.log.lock().expect("log lock").clone();
+        v.sort_by_key(|r| (r.stream, r.seq));
+        v
+    }
+}
