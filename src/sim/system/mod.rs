@@ -127,7 +127,6 @@ impl Coupled {
         }
     }
 
-    /// Set the absolute error allowance of every state.
     /// The error allowance of each state.
     pub fn error_scale_of(&self) -> &[f64] {
         &self.scale
