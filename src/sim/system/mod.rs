@@ -132,6 +132,7 @@ impl Coupled {
         &self.scale
     }
 
+    /// Set the absolute error allowance of every state.
     pub fn set_error_scale(&mut self, scale: Vec<f64>) {
         assert_eq!(scale.len(), self.layout.len);
         self.scale = scale;
