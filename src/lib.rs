@@ -12,10 +12,14 @@
 //! Every study kind has an entry point that returns a typed result and a
 //! writer for its files: [`study::thresholds::run`] and
 //! [`report::thresholds::write`], [`study::calibrate::run`],
-//! [`study::compare::run`], [`study::sensitivity::run::run`] and
+//! [`study::compare::run`], [`study::sensitivity::run::run`],
+//! [`study::optimise::search`], [`study::front::run`] and
 //! [`study::paper::run`], each with its `report::<kind>` module. They run on
 //! the current rayon pool and tell a [`Progress`] how far they have got
-//! (`&()` listens to nothing); `examples/` shows two of them.
+//! (`&()` listens to nothing); `examples/` has one of each kind.
+//!
+//! A caller's own [`Controller`] runs through [`simulate_controlled`], under
+//! the same events, energy audit and scores as the built-in ones.
 //!
 //! ```
 //! let model = vamp::cases::case("inertial-resistor").unwrap()
@@ -36,5 +40,6 @@ pub mod sim;
 pub mod study;
 
 pub use config::Model;
-pub use sim::{simulate, Run, SimError, Status};
+pub use control::Controller;
+pub use sim::{simulate, simulate_controlled, Run, SimError, Status};
 pub use study::progress::Progress;

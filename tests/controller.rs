@@ -1,10 +1,12 @@
 //! The range-threshold controller: its decisions from known extrema, the
-//! cycloidal ramp, and its guarantees over whole controlled runs.
+//! cycloidal ramp, and its guarantees over whole controlled runs; and a
+//! caller's own controller injected into the simulator.
 
 use vamp::cases::case;
 use vamp::config::ControllerConfig;
-use vamp::control::{Controller, Extremum, RangeThreshold};
-use vamp::sim::{simulate, Status};
+use vamp::control::{ArmState, Controller, Extremum, Fixed, RangeThreshold};
+use vamp::sim::{simulate, simulate_controlled, RunOptions, Status};
+use vamp::Model;
 
 fn controller() -> RangeThreshold {
     let c = ControllerConfig::default(); // threshold 0.16, step 0.002, rate 0.01, margin 0.001, l2_min 0.201
@@ -128,5 +130,122 @@ fn controlled_runs_respect_threshold_l2_min_and_margin() {
                 m.mechanism.l1 + l2_after - reach_peak
             );
         }
+    }
+}
+
+/// A caller's own controller: one cycloidal ramp of `step` metres over
+/// `duration` seconds from `start`, watching no extrema.
+struct OneRamp {
+    l2: f64,
+    step: f64,
+    start: f64,
+    duration: f64,
+    starts: Vec<f64>,
+}
+
+impl Controller for OneRamp {
+    fn arm(&self, t: f64) -> ArmState {
+        let s = ((t - self.start) / self.duration).clamp(0.0, 1.0);
+        let tau = std::f64::consts::TAU;
+        let moving = t > self.start && t < self.start + self.duration;
+        ArmState {
+            l2: self.l2 - self.step * (s - (tau * s).sin() / tau),
+            l2_dot: if moving {
+                -self.step / self.duration * (1.0 - (tau * s).cos())
+            } else {
+                0.0
+            },
+            l2_ddot: if moving {
+                -self.step / (self.duration * self.duration) * tau * (tau * s).sin()
+            } else {
+                0.0
+            },
+        }
+    }
+    fn is_moving(&self, t: f64) -> bool {
+        t >= self.start && t < self.start + self.duration
+    }
+    fn next_breakpoint(&self, t: f64) -> Option<f64> {
+        [self.start, self.start + self.duration]
+            .into_iter()
+            .find(|&b| b > t)
+    }
+    fn watches_extrema(&self) -> bool {
+        false
+    }
+    fn on_extremum(&mut self, _ext: Extremum) -> bool {
+        false
+    }
+    fn ramp_starts(&self) -> &[f64] {
+        &self.starts
+    }
+}
+
+fn short(name: &str) -> Model {
+    case(name)
+        .unwrap()
+        .with_overrides(&["simulation.duration=2.0"])
+        .unwrap()
+}
+
+/// The built-in controllers, made by the caller, give the runs that
+/// `controller.kind` gives, to the last bit.
+#[test]
+fn built_in_controllers_injected_by_the_caller_run_as_the_model_names_them() {
+    let fixed = short("inertia-free-resistor");
+    let own = simulate_controlled(&fixed, RunOptions::default(), &|m: &Model, _| {
+        Box::new(Fixed { l2: m.mechanism.l2 })
+    })
+    .unwrap();
+    assert_eq!(
+        own.series.w_attach,
+        simulate(&fixed).unwrap().series.w_attach
+    );
+
+    let ctl = short("inertia-free-control");
+    let own = simulate_controlled(&ctl, RunOptions::default(), &|m: &Model, phi1_0| {
+        Box::new(RangeThreshold::new(
+            m.mechanism.l1,
+            m.mechanism.l2,
+            &m.controller,
+            phi1_0,
+        ))
+    })
+    .unwrap();
+    let reference = simulate(&ctl).unwrap();
+    assert!(!reference.summary.ramp_starts.is_empty());
+    assert_eq!(own.summary.ramp_starts, reference.summary.ramp_starts);
+    assert_eq!(own.series.w_attach, reference.series.w_attach);
+}
+
+/// A controller of the caller's own runs under the same audit: its length
+/// schedule is what the series records, the actuator does work, and the
+/// energy balance closes below MODEL.md's 1e-6 of E(0).
+#[test]
+fn a_callers_own_controller_is_followed_and_audited() {
+    let m = short("inertia-free-resistor");
+    let l2 = m.mechanism.l2;
+    let make = |_: &Model, _| -> Box<dyn Controller> {
+        Box::new(OneRamp {
+            l2,
+            step: 0.002,
+            start: 0.5,
+            duration: 0.2,
+            starts: vec![0.5],
+        })
+    };
+    let run = simulate_controlled(&m, RunOptions::default(), &make).unwrap();
+    let s = &run.summary;
+    assert_eq!(s.status, Status::Ok, "{:?}", s.reason);
+    assert!((s.final_l2 - (l2 - 0.002)).abs() < 1e-15, "{}", s.final_l2);
+    assert!(s.actuator_work_j.abs() > 1e-6, "{}", s.actuator_work_j);
+    assert!(
+        s.energy_audit_residual < 1e-6,
+        "{}",
+        s.energy_audit_residual
+    );
+    let schedule = make(&m, 0.0);
+    for (t, l) in run.series.t.iter().zip(&run.series.l2) {
+        assert!((l - schedule.arm(*t).l2).abs() < 1e-15, "l2 {l} at t = {t}");
     }
 }

@@ -11,4 +11,7 @@ pub mod signal;
 pub mod system;
 
 pub use modal::{modal_analysis, ModalReport};
-pub use run::{simulate, simulate_with, Run, RunOptions, SimError, Status, Summary, TimeSeries};
+pub use run::{
+    simulate, simulate_controlled, simulate_with, Run, RunOptions, SimError, Status, Summary,
+    TimeSeries,
+};

@@ -3,7 +3,7 @@
 
 use super::SimError;
 use crate::config::{ExcitationKind, Model, ReductionKind};
-use crate::control;
+use crate::control::{self, Controller};
 use crate::model::beam::Beam;
 use crate::model::generator::Generator;
 use crate::model::mechanism::{Friction, Transmission};
@@ -33,15 +33,28 @@ pub struct Assembly {
 /// Build the coupled system and its initial state from a validated model,
 /// on the full finite-element beam.
 pub fn assemble(model: &Model) -> Result<Assembly, SimError> {
-    assemble_as(model, ReductionKind::None)
+    assemble_as(model, ReductionKind::None, &control::from_model)
 }
 
 /// [`assemble`] on the beam model that `solver.reduction` names.
 pub fn assemble_reduced(model: &Model) -> Result<Assembly, SimError> {
-    assemble_as(model, model.solver.reduction)
+    assemble_as(model, model.solver.reduction, &control::from_model)
 }
 
-fn assemble_as(model: &Model, kind: ReductionKind) -> Result<Assembly, SimError> {
+/// Makes a run's arm-length controller from the model and the initial
+/// joint-1 angle, rad.
+pub type MakeController<'a> = &'a dyn Fn(&Model, f64) -> Box<dyn Controller>;
+
+/// [`assemble_reduced`] with the controller that `make` builds.
+pub fn assemble_controlled(model: &Model, make: MakeController<'_>) -> Result<Assembly, SimError> {
+    assemble_as(model, model.solver.reduction, make)
+}
+
+fn assemble_as(
+    model: &Model,
+    kind: ReductionKind,
+    make: MakeController<'_>,
+) -> Result<Assembly, SimError> {
     model.validate()?;
     let beam = Beam::new(&model.beam)?;
     let m = &model.mechanism;
@@ -163,7 +176,7 @@ fn assemble_as(model: &Model, kind: ReductionKind) -> Result<Assembly, SimError>
     };
     let n = omega.len();
     let phi1_0 = placement.phi[0];
-    let controller = control::from_model(model, phi1_0);
+    let controller = make(model, phi1_0);
     let system = Coupled::new(
         &omega,
         damp,

@@ -14,7 +14,7 @@ mod recording;
 mod result;
 mod stepper;
 
-pub use assembly::{assemble, assemble_reduced, Assembly};
+pub use assembly::{assemble, assemble_controlled, assemble_reduced, Assembly, MakeController};
 pub use result::{Run, RunOptions, SimError, Status, Summary, TimeSeries};
 pub use stepper::StepControl;
 
@@ -41,11 +41,24 @@ pub const AUDIT_BOUND: f64 = 1.0e-6;
 /// `diverged`, with the residual in its reason. A run that hit the limit
 /// reports its audit as it is.
 pub fn simulate_with(model: &Model, opts: RunOptions) -> Result<Run, SimError> {
+    simulate_controlled(model, opts, &crate::control::from_model)
+}
+
+/// [`simulate_with`] under a caller's own arm-length controller: `make`
+/// builds it from the model and the initial joint-1 angle (rad), in place
+/// of the one `controller.kind` names, for every run the audit asks for.
+/// It sees the same joint-1 extrema, and its actuator work enters the same
+/// audit and scores. The gear has no arm: its runs ignore the length.
+pub fn simulate_controlled(
+    model: &Model,
+    opts: RunOptions,
+    make: MakeController<'_>,
+) -> Result<Run, SimError> {
     let start = Instant::now();
     let mut tolerance = model.solver.tolerance;
     let mut refinements = 0;
     loop {
-        let mut run = run_at(model, opts, tolerance, start)?;
+        let mut run = run_at(model, opts, tolerance, start, make)?;
         let s = &mut run.summary;
         if s.status != Status::Ok || s.energy_audit_residual < AUDIT_BOUND {
             return Ok(run);
@@ -65,7 +78,13 @@ pub fn simulate_with(model: &Model, opts: RunOptions) -> Result<Run, SimError> {
 }
 
 /// One run at the given local error tolerance.
-fn run_at(model: &Model, opts: RunOptions, tol: f64, start: Instant) -> Result<Run, SimError> {
+fn run_at(
+    model: &Model,
+    opts: RunOptions,
+    tol: f64,
+    start: Instant,
+    make: MakeController<'_>,
+) -> Result<Run, SimError> {
     let Assembly {
         mut system,
         y0,
@@ -73,7 +92,7 @@ fn run_at(model: &Model, opts: RunOptions, tol: f64, start: Instant) -> Result<R
         energy_scale,
         omega,
         ..
-    } = assemble_reduced(model)?;
+    } = assemble_controlled(model, make)?;
     let layout = system.layout;
     let n = layout.n;
     // error allowance: an energy scale for every state (a run that never
