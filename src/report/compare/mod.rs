@@ -183,7 +183,7 @@ pub fn write_table_csv(
         let mut row = vec![
             r,
             o.name.clone(),
-            o.status.clone(),
+            o.status.to_string(),
             f(s.and_then(|s| s.decay_rate_energy)),
             f(s.and_then(|s| s.decay_rate_envelope)),
             f(s.and_then(|s| s.settling_time)),

@@ -6,6 +6,7 @@ use super::FIGURES;
 use crate::study::compare::{
     modal_decay_rate, modal_disagreements, modal_ranking, ranking, ComparisonSpec, Outcome,
 };
+use crate::study::evaluate::EvalStatus;
 use crate::study::spec::Variable;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -278,8 +279,8 @@ pub fn table(outcomes: &[Outcome], order: &[usize], spec: &ComparisonSpec) -> St
             "-".into()
         };
         let sm = o.summary.as_ref();
-        let status = match (&o.status[..], sm.and_then(|s| s.limit_time)) {
-            ("limit", Some(t)) => format!("limit at {t:.3} s"),
+        let status = match (o.status, sm.and_then(|s| s.limit_time)) {
+            (EvalStatus::Limit, Some(t)) => format!("limit at {t:.3} s"),
             (st, _) => st.to_string(),
         };
         let _ = write!(

@@ -133,7 +133,7 @@ pub fn decay_figure(report: &ThresholdReport) -> Figure {
                 let y: Vec<f64> = m
                     .sweep
                     .iter()
-                    .filter(|r| r.status == "ok" && !r.feasible)
+                    .filter(|r| r.status.is_ok() && !r.feasible)
                     .map(|r| r.nominal.unwrap_or(span.0))
                     .collect();
                 l.push(

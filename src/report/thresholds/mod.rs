@@ -40,7 +40,7 @@ pub fn write(out: &Path, report: &ThresholdReport) -> Result<()> {
             csv.write_record([
                 m.name.clone(),
                 format!("{:e}", r.threshold),
-                r.status.clone(),
+                r.status.to_string(),
                 csv_opt(r.limit_time),
                 csv_opt(r.nominal),
                 csv_opt(r.robust),

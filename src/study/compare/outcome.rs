@@ -4,6 +4,7 @@
 
 use crate::sim::modal::DampedMode;
 use crate::sim::Summary;
+use crate::study::evaluate::EvalStatus;
 use serde::Serialize;
 
 /// What the re-optimisation of one variant found.
@@ -34,8 +35,8 @@ pub struct Reoptimised {
 pub struct Outcome {
     pub name: String,
     pub about: String,
-    /// "ok", "limit", "diverged", "timeout", or "invalid" (the run could not start).
-    pub status: String,
+    /// ok, limit, diverged, timeout, or invalid (the run could not start).
+    pub status: EvalStatus,
     /// Why the run did not reach its end time (or could not start).
     pub reason: Option<String>,
     /// The run's summary (none when it could not start).
@@ -52,7 +53,7 @@ pub struct Outcome {
 impl Outcome {
     /// The primary score, when the run ended `ok` and it could be fitted.
     pub fn decay_rate(&self) -> Option<f64> {
-        if self.status != "ok" {
+        if !self.status.is_ok() {
             return None;
         }
         self.summary.as_ref().and_then(|s| s.decay_rate_energy)

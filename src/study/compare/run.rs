@@ -5,6 +5,7 @@ use super::outcome::{Outcome, Reoptimised};
 use super::spec::{ComparisonSpec, Variant};
 use crate::config::Model;
 use crate::sim::{modal_analysis, simulate, ModalReport, Run};
+use crate::study::evaluate::EvalStatus;
 use crate::study::evaluate::{Evaluator, Record};
 use crate::study::progress::Progress;
 use crate::study::{optimise, Journal, StudySpec};
@@ -123,7 +124,7 @@ fn run_variant(
                 infeasible: records.iter().filter(|r| !r.eval.feasible).count(),
                 timeouts: records
                     .iter()
-                    .filter(|r| r.eval.status == crate::study::evaluate::EvalStatus::Timeout)
+                    .filter(|r| r.eval.status == EvalStatus::Timeout)
                     .count(),
                 reused: records.iter().filter(|r| r.reused).count(),
                 stopped,
@@ -139,14 +140,11 @@ fn run_variant(
     let modes = modal_analysis(&model);
     let (status, reason, summary) = match &run {
         Ok(r) => (
-            serde_json::to_value(r.summary.status)?
-                .as_str()
-                .unwrap_or("ok")
-                .to_string(),
+            EvalStatus::from(r.summary.status),
             r.summary.reason.clone(),
             Some(r.summary.clone()),
         ),
-        Err(e) => ("invalid".to_string(), Some(e.to_string()), None),
+        Err(e) => (EvalStatus::Invalid, Some(e.to_string()), None),
     };
     let (first_mode, modal_error, generator_ratio) = match &modes {
         Ok(m) => {

@@ -4,6 +4,7 @@
 
 use super::spec::ThresholdStudy;
 use super::tune::{Plateau, Tuned};
+use crate::study::evaluate::EvalStatus;
 use serde::{Deserialize, Serialize};
 
 /// One threshold of the fine sweep, from its evaluation.
@@ -11,8 +12,8 @@ use serde::{Deserialize, Serialize};
 pub struct SweepRow {
     /// rad
     pub threshold: f64,
-    /// Of the nominal run: "ok", "limit", "diverged", "timeout" or "invalid".
-    pub status: String,
+    /// Of the nominal run: ok, limit, diverged, timeout or invalid.
+    pub status: EvalStatus,
     /// Time the nominal run hit the hard limit, s.
     pub limit_time: Option<f64>,
     /// decay_rate_energy of the nominal run, 1/s (fitted over the span it ran).
@@ -39,7 +40,7 @@ impl SweepRow {
         let score = |n: &str| e.scores.get(n).copied().flatten();
         SweepRow {
             threshold,
-            status: e.status.to_string(),
+            status: e.status,
             limit_time: e.limit_time,
             nominal: e.nominal,
             robust: e.robust,
@@ -52,7 +53,7 @@ impl SweepRow {
 
     /// Whether the nominal run hit the hard limit.
     pub fn hit_limit(&self) -> bool {
-        self.status == "limit"
+        self.status == EvalStatus::Limit
     }
 }
 
@@ -64,7 +65,7 @@ pub struct ExplainRun {
     pub label: String,
     /// rad; `None` for the run without control.
     pub threshold: Option<f64>,
-    pub status: String,
+    pub status: EvalStatus,
     /// 1/s
     pub decay_rate_energy: Option<f64>,
     pub ramps: usize,
@@ -95,7 +96,7 @@ impl ExplainRun {
         ExplainRun {
             label: label.into(),
             threshold,
-            status: s.status.name().into(),
+            status: s.status.into(),
             decay_rate_energy: s.decay_rate_energy,
             ramps: s.ramp_starts.len(),
             first_ramp: s.ramp_starts.first().copied(),
@@ -151,7 +152,7 @@ impl MechanismResult {
     pub fn member_failures(&self) -> Vec<f64> {
         self.sweep
             .iter()
-            .filter(|r| r.status == "ok" && !r.feasible)
+            .filter(|r| r.status.is_ok() && !r.feasible)
             .map(|r| r.threshold)
             .collect()
     }

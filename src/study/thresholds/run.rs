@@ -261,7 +261,7 @@ fn mechanism_result(
         p
     };
     let nom_pts = pts(
-        |r| (r.status == "ok").then_some(r.nominal).flatten(),
+        |r| r.status.is_ok().then_some(r.nominal).flatten(),
         &nominal,
     );
     let rob_pts = pts(|r| r.feasible.then_some(r.robust).flatten(), &robust);
