@@ -53,14 +53,9 @@ fn ok_scores(e: &Evaluation, scores: &[String]) -> Vec<Option<f64>> {
 
 /// The value of a numeric model key such as `mechanism.l2`.
 fn base_value(model: &Model, key: &str) -> Result<f64> {
-    let table = model.to_table();
-    let mut parts = key.split('.');
-    let first = table.get(parts.next().unwrap_or_default());
-    match parts.fold(first, |v, part| v.and_then(|t| t.get(part))) {
-        Some(toml::Value::Float(x)) => Ok(*x),
-        Some(toml::Value::Integer(i)) => Ok(*i as f64),
-        Some(other) => bail!("the base design's {key} = {other} is not a number"),
-        None => bail!("the base design has no key {key}"),
+    match model.number(key) {
+        Some(x) => Ok(x),
+        None => bail!("the base design has no numeric key {key}"),
     }
 }
 
