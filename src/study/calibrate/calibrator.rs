@@ -207,11 +207,7 @@ impl<'a> Calibrator<'a> {
                     1,
                 );
                 let records = ev.records();
-                let sims = records
-                    .iter()
-                    .filter(|r| !r.reused)
-                    .map(|r| r.eval.simulations)
-                    .sum();
+                let sims = crate::study::evaluate::Tally::of(&records).simulations;
                 let timed_out = records
                     .iter()
                     .any(|r| r.eval.status == crate::study::evaluate::EvalStatus::Timeout);

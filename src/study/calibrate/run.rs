@@ -126,6 +126,7 @@ pub fn run(
         .collect();
     let refs: Vec<&OuterEval> = optimiser.iter().collect();
     let criteria = criteria_met(&refs, &spec.matching);
+    // the outer records (one per parameter set) carry their own counts
     let reused = all.iter().filter(|r| r.reused).count();
     let simulations = all
         .iter()

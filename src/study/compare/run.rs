@@ -5,7 +5,7 @@ use super::outcome::{Outcome, Reoptimised};
 use super::spec::{ComparisonSpec, Variant};
 use crate::config::Model;
 use crate::sim::{modal_analysis, simulate, ModalReport, Run};
-use crate::study::evaluate::EvalStatus;
+use crate::study::evaluate::{EvalStatus, Tally};
 use crate::study::evaluate::{Evaluator, Record};
 use crate::study::progress::Progress;
 use crate::study::{optimise, Journal, StudySpec};
@@ -89,11 +89,7 @@ fn run_variant(
                 progress.inc(1);
             }
             let records = ev.records();
-            simulations += records
-                .iter()
-                .filter(|r| !r.reused)
-                .map(|r| r.eval.simulations)
-                .sum::<usize>();
+            simulations += Tally::of(&records).simulations;
             let best = optimise::best(&records);
             let values: Vec<f64> = match (best, &own) {
                 (Some(b), _) => b.eval.values.clone(),
@@ -126,7 +122,7 @@ fn run_variant(
                     .iter()
                     .filter(|r| r.eval.status == EvalStatus::Timeout)
                     .count(),
-                reused: records.iter().filter(|r| r.reused).count(),
+                reused: Tally::of(&records).reused,
                 stopped,
             };
             (model, Some(r), Some((study.clone(), records)))

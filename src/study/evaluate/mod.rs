@@ -25,7 +25,7 @@ mod judge;
 mod record;
 
 pub use judge::{score_of, summarise};
-pub use record::{EvalStatus, Evaluation, Member, Record};
+pub use record::{EvalStatus, Evaluation, Member, Record, Tally};
 
 use super::journal::Journal;
 use super::space::{Level, Point, Space};

@@ -27,6 +27,34 @@ pub enum EvalStatus {
     Missing,
 }
 
+/// How a set of records was answered: the evaluations answered without a
+/// simulation (from the journal or an identical request) and the
+/// simulations the others ran.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Tally {
+    pub reused: usize,
+    pub simulations: usize,
+}
+
+impl Tally {
+    /// The tally of `records`.
+    pub fn of<'r>(records: impl IntoIterator<Item = &'r Record>) -> Tally {
+        records.into_iter().fold(Tally::default(), |t, r| {
+            if r.reused {
+                Tally {
+                    reused: t.reused + 1,
+                    ..t
+                }
+            } else {
+                Tally {
+                    simulations: t.simulations + r.eval.simulations,
+                    ..t
+                }
+            }
+        })
+    }
+}
+
 impl EvalStatus {
     /// The status as the outputs spell it.
     pub fn as_str(self) -> &'static str {

@@ -9,7 +9,7 @@ use super::{best, run_search, Search};
 use crate::config::Model;
 use crate::sim::{simulate, Run};
 use crate::study::baselines::{self, Baseline};
-use crate::study::evaluate::{score_of, EvalStatus, Evaluation, Evaluator, Record};
+use crate::study::evaluate::{score_of, EvalStatus, Evaluation, Evaluator, Record, Tally};
 use crate::study::mixed::{CombinationSearch, STREAMS};
 use crate::study::progress::Progress;
 use crate::study::spec::{Sense, StudySpec};
@@ -133,12 +133,10 @@ impl<'a> Searched<'a> {
             .iter()
             .filter(|r| r.eval.status == EvalStatus::Timeout)
             .count();
-        let reused = records.iter().filter(|r| r.reused).count();
-        let simulations: usize = records
-            .iter()
-            .filter(|r| !r.reused)
-            .map(|r| r.eval.simulations)
-            .sum();
+        let Tally {
+            reused,
+            simulations,
+        } = Tally::of(&records);
         let combinations = search.mixed.as_ref().map(|m| {
             m.combinations
                 .iter()

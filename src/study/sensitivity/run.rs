@@ -195,12 +195,10 @@ pub fn run(
             *not_ok.entry(r.eval.status.to_string()).or_insert(0) += 1;
         }
     }
-    let reused = records.iter().filter(|r| r.reused).count();
-    let simulations = records
-        .iter()
-        .filter(|r| !r.reused)
-        .map(|r| r.eval.simulations)
-        .sum();
+    let crate::study::evaluate::Tally {
+        reused,
+        simulations,
+    } = crate::study::evaluate::Tally::of(&records);
     let ranking = scores
         .iter()
         .enumerate()
