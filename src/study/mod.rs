@@ -14,6 +14,7 @@ pub mod frf;
 pub mod front;
 pub mod journal;
 pub mod map;
+pub mod memo;
 pub mod mixed;
 pub mod optimise;
 pub mod paper;

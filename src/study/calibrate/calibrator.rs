@@ -10,6 +10,7 @@ use crate::config::Model;
 use crate::sim::{modal_analysis, simulate};
 use crate::study::evaluate::Evaluator;
 use crate::study::journal::{hash, Journal};
+use crate::study::memo::Memo;
 use crate::study::optimise::UnitCost;
 use crate::study::paper::{self, CaseOutcome};
 use crate::study::spec::StudySpec;
@@ -17,12 +18,8 @@ use crate::study::thresholds::{
     distance_to_optimal, inner_spec, tune, Pick, Picked, Point, THRESHOLD_KEY,
 };
 use rayon::prelude::*;
-use std::collections::HashMap;
-use std::sync::{Arc, Mutex, OnceLock};
+use std::sync::Mutex;
 use std::time::Instant;
-
-/// What is called after every outer evaluation.
-type Observer<'a> = Box<dyn Fn(&OuterRecord) + Send + Sync + 'a>;
 
 /// Evaluates sets of assumptions of one calibration study.
 pub struct Calibrator<'a> {
@@ -37,9 +34,8 @@ pub struct Calibrator<'a> {
     journal: Option<&'a Journal>,
     outer: Option<&'a Journal>,
     prefix: String,
-    log: Mutex<Vec<OuterRecord>>,
-    done: Mutex<HashMap<String, Arc<OnceLock<OuterEval>>>>,
-    observer: Option<Observer<'a>>,
+    /// This run's outer evaluations by key and the log of its requests.
+    memo: Memo<'a, OuterEval>,
     /// What went wrong on the way without stopping the study.
     warnings: Mutex<Vec<String>>,
 }
@@ -90,16 +86,14 @@ impl<'a> Calibrator<'a> {
             journal,
             outer,
             prefix,
-            log: Mutex::new(Vec::new()),
-            done: Mutex::new(HashMap::new()),
-            observer: None,
+            memo: Memo::default(),
             warnings: Mutex::new(Vec::new()),
         })
     }
 
     /// Call `f` after every outer evaluation.
     pub fn with_observer(mut self, f: impl Fn(&OuterRecord) + Send + Sync + 'a) -> Self {
-        self.observer = Some(Box::new(f));
+        self.memo.observe(f);
         self
     }
 
@@ -133,16 +127,7 @@ impl<'a> Calibrator<'a> {
                 true,
             )
         } else {
-            let cell = self
-                .done
-                .lock()
-                .expect("cache lock")
-                .entry(key.clone())
-                .or_default()
-                .clone();
-            let mut computed = false;
-            let e = cell.get_or_init(|| {
-                computed = true;
+            let (e, computed) = self.memo.once(&key.clone(), || {
                 let e = self.compute(key, &values);
                 // a set whose tunings ran out of the wall-clock limit is
                 // not a result: a resume computes it again
@@ -159,18 +144,9 @@ impl<'a> Calibrator<'a> {
                 }
                 e
             });
-            (e.clone(), !computed)
+            (e, !computed)
         };
-        let rec = OuterRecord {
-            stream,
-            seq,
-            eval: eval.clone(),
-            reused,
-        };
-        if let Some(f) = &self.observer {
-            f(&rec);
-        }
-        self.log.lock().expect("log lock").push(rec);
+        self.memo.record(stream, seq, eval.clone(), reused);
         eval
     }
 
@@ -324,9 +300,7 @@ impl<'a> Calibrator<'a> {
 
     /// Every outer evaluation so far, in request order.
     pub fn records(&self) -> Vec<OuterRecord> {
-        let mut v = self.log.lock().expect("log lock").clone();
-        v.sort_by_key(|r| (r.stream, r.seq));
-        v
+        self.memo.records()
     }
 
     /// The nominal decay rate of one mechanism at `thresholds`, at a set of

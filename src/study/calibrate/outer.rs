@@ -166,12 +166,12 @@ impl OuterEval {
     }
 }
 
-/// An outer evaluation as the study saw it.
-#[derive(Debug, Clone)]
-pub struct OuterRecord {
-    pub stream: usize,
-    pub seq: usize,
-    pub eval: OuterEval,
-    /// Answered from the journal or an identical earlier request.
-    pub reused: bool,
+/// An outer evaluation as the study saw it: its place in the request
+/// order and whether the journal or an identical earlier request answered it.
+pub type OuterRecord = crate::study::memo::Tagged<OuterEval>;
+
+impl crate::study::memo::Simulated for OuterEval {
+    fn simulations(&self) -> usize {
+        self.simulations
+    }
 }

@@ -126,13 +126,10 @@ pub fn run(
         .collect();
     let refs: Vec<&OuterEval> = optimiser.iter().collect();
     let criteria = criteria_met(&refs, &spec.matching);
-    // the outer records (one per parameter set) carry their own counts
-    let reused = all.iter().filter(|r| r.reused).count();
-    let simulations = all
-        .iter()
-        .filter(|r| !r.reused)
-        .map(|r| r.eval.simulations)
-        .sum();
+    let crate::study::memo::Tally {
+        reused,
+        simulations,
+    } = crate::study::memo::Tally::of(&all);
     Ok(CalibrationReport {
         study: spec.clone(),
         evaluations: optimiser,

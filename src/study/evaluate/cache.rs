@@ -39,16 +39,8 @@ impl Evaluator<'_> {
                 return (self.unsimulated(key, p, EvalStatus::Skipped, why), false);
             }
         }
-        let cell = self
-            .done
-            .lock()
-            .expect("cache lock")
-            .entry(key.clone())
-            .or_default()
-            .clone();
-        let mut computed = false;
-        let e = cell.get_or_init(|| {
-            computed = true;
+        let cache_key = key.clone();
+        let (e, computed) = self.memo.once(&cache_key, || {
             match (mode, self.journal) {
                 // a merge answers from the shards' journals as a single
                 // process would have from its simulations: once per design
@@ -69,7 +61,7 @@ impl Evaluator<'_> {
                 _ => self.compute(key, p, extra, model),
             }
         });
-        (self.as_requested(e, p), !computed)
+        (self.as_requested(&e, p), !computed)
     }
 
     /// A request that is not simulated: a design the model rejects

@@ -24,10 +24,12 @@ mod cache;
 mod judge;
 mod record;
 
+pub use crate::study::memo::Tally;
 pub use judge::{score_of, summarise};
-pub use record::{EvalStatus, Evaluation, Member, Record, Tally};
+pub use record::{EvalStatus, Evaluation, Member, Record};
 
 use super::journal::Journal;
+use super::memo::Memo;
 use super::space::{Level, Point, Space};
 use super::spec::StudySpec;
 use crate::config::Model;
@@ -35,15 +37,7 @@ use crate::sim::{simulate_with, RunOptions, Summary};
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use rayon::prelude::*;
-use std::collections::HashMap;
-use std::sync::{Arc, Mutex, OnceLock};
 use std::time::Instant;
-
-/// One evaluation that several requests of the same model wait for.
-type Shared = Arc<OnceLock<Evaluation>>;
-
-/// Called after every evaluation (progress display, live output).
-type Observer<'a> = Box<dyn Fn(&Record) + Send + Sync + 'a>;
 
 /// Evaluates designs of one study, with its journal and log.
 pub struct Evaluator<'a> {
@@ -54,10 +48,9 @@ pub struct Evaluator<'a> {
     pub members: Vec<Member>,
     journal: Option<&'a Journal>,
     prefix: String,
-    log: Mutex<Vec<Record>>,
-    /// This run's evaluations by key: a design requested twice is simulated once.
-    done: Mutex<HashMap<String, Shared>>,
-    observer: Option<Observer<'a>>,
+    /// This run's evaluations by key (a design requested twice is
+    /// simulated once) and the log of its requests.
+    memo: Memo<'a, Evaluation>,
     /// Which of a study's independent searches this evaluator serves (see
     /// [`super::journal::ShardBy::Job`]).
     job: usize,
@@ -115,9 +108,7 @@ impl<'a> Evaluator<'a> {
             members,
             journal,
             prefix,
-            log: Mutex::new(Vec::new()),
-            done: Mutex::new(HashMap::new()),
-            observer: None,
+            memo: Memo::default(),
             job: 0,
         }
     }
@@ -131,7 +122,7 @@ impl<'a> Evaluator<'a> {
 
     /// Call `f` after every evaluation (progress display, live output).
     pub fn with_observer(mut self, f: impl Fn(&Record) + Send + Sync + 'a) -> Self {
-        self.observer = Some(Box::new(f));
+        self.memo.observe(f);
         self
     }
 
@@ -194,16 +185,7 @@ impl<'a> Evaluator<'a> {
         extra: &[String],
     ) -> Evaluation {
         let (eval, reused) = self.evaluate_values(stream, seq, p, extra);
-        let rec = Record {
-            stream,
-            seq,
-            eval: eval.clone(),
-            reused,
-        };
-        if let Some(f) = &self.observer {
-            f(&rec);
-        }
-        self.log.lock().expect("log lock").push(rec);
+        self.memo.record(stream, seq, eval.clone(), reused);
         eval
     }
 
@@ -256,8 +238,6 @@ impl<'a> Evaluator<'a> {
 
     /// Every evaluation so far, in the optimiser's request order.
     pub fn records(&self) -> Vec<Record> {
-        let mut v = self.log.lock().expect("log lock").clone();
-        v.sort_by_key(|r| (r.stream, r.seq));
-        v
+        self.memo.records()
     }
 }

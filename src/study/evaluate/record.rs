@@ -27,31 +27,9 @@ pub enum EvalStatus {
     Missing,
 }
 
-/// How a set of records was answered: the evaluations answered without a
-/// simulation (from the journal or an identical request) and the
-/// simulations the others ran.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub struct Tally {
-    pub reused: usize,
-    pub simulations: usize,
-}
-
-impl Tally {
-    /// The tally of `records`.
-    pub fn of<'r>(records: impl IntoIterator<Item = &'r Record>) -> Tally {
-        records.into_iter().fold(Tally::default(), |t, r| {
-            if r.reused {
-                Tally {
-                    reused: t.reused + 1,
-                    ..t
-                }
-            } else {
-                Tally {
-                    simulations: t.simulations + r.eval.simulations,
-                    ..t
-                }
-            }
-        })
+impl crate::study::memo::Simulated for Evaluation {
+    fn simulations(&self) -> usize {
+        self.simulations
     }
 }
 
@@ -141,15 +119,7 @@ pub struct Member {
 }
 
 /// An evaluation as the study saw it: with its place in the optimiser's
-/// request order and whether the journal answered it.
-#[derive(Debug, Clone)]
-pub struct Record {
-    /// Which optimiser stream asked (a Nelder-Mead start; 0 otherwise).
-    pub stream: usize,
-    /// Request number within the stream.
-    pub seq: usize,
-    pub eval: Evaluation,
-    /// Answered without simulating: from the journal, or an identical
-    /// design requested earlier in this run.
-    pub reused: bool,
-}
+/// request order (`stream`: a Nelder-Mead start, 0 otherwise) and whether
+/// it was answered without simulating (from the journal, or an identical
+/// design requested earlier in this run).
+pub type Record = crate::study::memo::Tagged<Evaluation>;
