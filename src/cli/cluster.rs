@@ -187,45 +187,6 @@ pub fn shard_done(out: &Path, index: usize, count: usize, what: &str) -> Result<
     Ok(())
 }
 
-/// After a merged comparison's re-optimisations: an error naming every
-/// variant whose journal lacks an evaluation the replay asked for; else
-/// the journals go on as whole runs.
-pub fn check_merged(journals: &[(&str, &Journal)]) -> Result<()> {
-    let short: Vec<String> = journals
-        .iter()
-        .filter(|(_, j)| !j.missing().is_empty())
-        .map(|(name, j)| format!("{name} ({} evaluations)", j.missing().len()))
-        .collect();
-    if !short.is_empty() {
-        bail!(
-            "the journals of {} lack evaluations their re-optimisation asks for: re-run their shards with --resume, then merge again",
-            short.join(", ")
-        );
-    }
-    for (_, j) in journals {
-        j.set_mode(Mode::Whole);
-    }
-    Ok(())
-}
-
-/// The command line of this process, less the options that do not change
-/// the study's results.
-fn study_command() -> Vec<String> {
-    let mut out = Vec::new();
-    let mut args = std::env::args().skip(1);
-    while let Some(a) = args.next() {
-        match a.as_str() {
-            "--shard" | "--threads" => {
-                args.next();
-            }
-            "--resume" | "--quiet" => {}
-            _ if a.starts_with("--shard=") || a.starts_with("--threads=") => {}
-            _ => out.push(a),
-        }
-    }
-    out
-}
-
 /// `vamp merge DIR`: check the shard journals, then rerun the study's
 /// command over their union. Returns the command line to run.
 pub fn merge(dir: &Path, threads: Option<usize>, quiet: bool) -> Result<Vec<String>> {
@@ -245,41 +206,14 @@ pub fn merge(dir: &Path, threads: Option<usize>, quiet: bool) -> Result<Vec<Stri
         );
     }
     set_role(Role::Merge(records));
-    let mut command = vec!["vamp".to_string()];
-    let mut spelt = None;
-    let mut args = plan.command.iter();
-    while let Some(a) = args.next() {
-        if a == "--out" {
-            spelt = args.next().cloned();
-        } else if let Some(o) = a.strip_prefix("--out=") {
-            spelt = Some(o.to_string());
-        } else {
-            command.push(a.clone());
-        }
-    }
-    // the folder as the shards' command line spelt it, so that the reports
-    // quote the same command as a single-process run's
-    let out = match spelt {
-        Some(o) if std::fs::canonicalize(&o).ok().as_ref() == Some(&dir) => o,
-        _ => dir.display().to_string(),
-    };
-    command.push("--out".into());
-    command.push(out);
-    command.push("--resume".into());
-    if let Some(t) = threads {
-        command.push("--threads".into());
-        command.push(t.to_string());
-    }
-    if quiet {
-        command.push("--quiet".into());
-    }
-    Ok(command)
+    Ok(plan.merge_command(&dir, threads, quiet))
 }
 
 /// Record this process's plan: its command line, its folder, `count` shards
 /// divided `divide_by`.
 fn write_plan(out: &Path, count: usize, divide_by: &str) -> Result<()> {
-    let plan = Plan::new(study_command(), std::env::current_dir()?, count, divide_by);
+    let command = shards::study_command(std::env::args().skip(1));
+    let plan = Plan::new(command, std::env::current_dir()?, count, divide_by);
     match shards::check_plan(out, &plan)? {
         Some(text) => write_atomic(out.join(SHARDS).join(shards::PLAN), text),
         None => Ok(()),

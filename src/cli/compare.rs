@@ -72,7 +72,7 @@ pub fn compare(args: &StudyArgs) -> Result<()> {
                 .zip(&journals)
                 .filter_map(|(v, j)| j.as_ref().map(|j| (v.name.as_str(), j)))
                 .collect();
-            super::cluster::check_merged(&named)?;
+            vamp::study::shards::check_merged(&named)?;
         }
         Variants::All { merge: false } => {}
     }

@@ -9,7 +9,7 @@
 //! is the journal one process would have written.
 
 use super::evaluate::Evaluation;
-use super::journal::{hash, Journal, Shard, ShardBy};
+use super::journal::{hash, Journal, Mode, Shard, ShardBy};
 use anyhow::{bail, Context, Result};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -264,4 +264,113 @@ pub fn missing_error(journal: &Journal, out: &Path, by: ShardBy) -> Result<Optio
             owners.join(", "),
             first.join("; ")
         )))
+}
+
+/// A command line (without the program name), less the options that do
+/// not change the study's results (`--shard`, `--threads`, `--resume`,
+/// `--quiet`).
+pub fn study_command(args: impl IntoIterator<Item = String>) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut args = args.into_iter();
+    while let Some(a) = args.next() {
+        match a.as_str() {
+            "--shard" | "--threads" => {
+                args.next();
+            }
+            "--resume" | "--quiet" => {}
+            _ if a.starts_with("--shard=") || a.starts_with("--threads=") => {}
+            _ => out.push(a),
+        }
+    }
+    out
+}
+
+impl Plan {
+    /// The command line of the merge's replay: the shards' command with
+    /// `--out` (as the shards spelt it, where it names `dir`, so that the
+    /// reports quote a single process's command), `--resume`, and the
+    /// merge's own `--threads` and `--quiet`.
+    pub fn merge_command(&self, dir: &Path, threads: Option<usize>, quiet: bool) -> Vec<String> {
+        let mut command = vec!["vamp".to_string()];
+        let mut spelt = None;
+        let mut args = self.command.iter();
+        while let Some(a) = args.next() {
+            if a == "--out" {
+                spelt = args.next().cloned();
+            } else if let Some(o) = a.strip_prefix("--out=") {
+                spelt = Some(o.to_string());
+            } else {
+                command.push(a.clone());
+            }
+        }
+        // the folder as the shards' command line spelt it, so that the reports
+        // quote the same command as a single-process run's
+        let out = match spelt {
+            Some(o) if std::fs::canonicalize(&o).ok().as_deref() == Some(dir) => o,
+            _ => dir.display().to_string(),
+        };
+        command.push("--out".into());
+        command.push(out);
+        command.push("--resume".into());
+        if let Some(t) = threads {
+            command.push("--threads".into());
+            command.push(t.to_string());
+        }
+        if quiet {
+            command.push("--quiet".into());
+        }
+        command
+    }
+}
+
+/// After a merged comparison's re-optimisations: an error naming every
+/// variant whose journal lacks an evaluation the replay asked for; else
+/// the journals go on as whole runs.
+pub fn check_merged(journals: &[(&str, &Journal)]) -> Result<()> {
+    let short: Vec<String> = journals
+        .iter()
+        .filter(|(_, j)| !j.missing().is_empty())
+        .map(|(name, j)| format!("{name} ({} evaluations)", j.missing().len()))
+        .collect();
+    if !short.is_empty() {
+        bail!(
+            "the journals of {} lack evaluations their re-optimisation asks for: re-run their shards with --resume, then merge again",
+            short.join(", ")
+        );
+    }
+    for (_, j) in journals {
+        j.set_mode(Mode::Whole);
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn words(s: &str) -> Vec<String> {
+        s.split_whitespace().map(String::from).collect()
+    }
+
+    #[test]
+    fn a_plan_records_the_command_without_the_options_that_do_not_change_results() {
+        let argv = words("map s.toml --x a --shard 2/4 --threads 3 --out d --resume --quiet --shard=1/2 --threads=2");
+        assert_eq!(study_command(argv), words("map s.toml --x a --out d"));
+    }
+
+    #[test]
+    fn the_merge_replays_the_command_over_the_folder_with_resume() {
+        let plan = Plan {
+            command: words("map s.toml --out=elsewhere --x a"),
+            cwd: PathBuf::from("/"),
+            count: 2,
+            divide_by: "key".into(),
+            study_sha256: None,
+        };
+        let dir = Path::new("/no/such/dir");
+        assert_eq!(
+            plan.merge_command(dir, Some(4), true),
+            words("vamp map s.toml --x a --out /no/such/dir --resume --threads 4 --quiet")
+        );
+    }
 }
