@@ -73,6 +73,16 @@ impl OutLock {
     }
 }
 
+impl Drop for OutLock {
+    /// Release the lock itself, not only this handle: a child process forked
+    /// at that moment (by another thread) shares the open file until it
+    /// execs, and closing the handle alone would leave the folder locked
+    /// until then.
+    fn drop(&mut self) {
+        let _ = fs4::FileExt::unlock(&self._file);
+    }
+}
+
 /// A file written under a temporary name beside its final path and renamed
 /// into place by [`AtomicFile::commit`]; dropped uncommitted, it is removed.
 pub struct AtomicFile {
