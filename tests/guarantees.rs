@@ -92,12 +92,12 @@ fn journal_keys_change_with_the_code_fingerprint_and_only_with_it() {
     // a journal written by other code answers nothing; by the same code, all
     let path = dir.join("journal.jsonl");
     {
-        let j = Journal::open(&path, false).unwrap();
+        let j = Journal::<vamp::study::Evaluation>::open(&path, false).unwrap();
         let ev = Evaluator::for_code(&spec, base.clone(), Some(&j), "old physics");
         ev.evaluate(0, 0, &design);
         assert!(!ev.records()[0].reused);
     }
-    let j = Journal::open(&path, true).unwrap();
+    let j = Journal::<vamp::study::Evaluation>::open(&path, true).unwrap();
     assert_eq!(j.len(), 1);
     let new_code = Evaluator::for_code(&spec, base.clone(), Some(&j), "new physics");
     new_code.evaluate(0, 0, &design);

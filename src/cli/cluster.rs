@@ -96,7 +96,7 @@ pub fn open_sharded(out: &Path, resume: bool, by: ShardBy) -> Result<Journal> {
                     path.display()
                 );
             }
-            let j = super::common::registered(Journal::open(&path, resume)?);
+            let j = super::common::registered(Journal::<Evaluation>::open(&path, resume)?);
             j.set_mode(Mode::Shard(shard));
             Ok(j)
         }
@@ -108,7 +108,7 @@ pub fn open_sharded(out: &Path, resume: bool, by: ShardBy) -> Result<Journal> {
                 text.push('\n');
             }
             write_atomic(&path, text)?;
-            let j = super::common::registered(Journal::open(&path, true)?);
+            let j = super::common::registered(Journal::<Evaluation>::open(&path, true)?);
             j.set_mode(Mode::Merge(by));
             Ok(j)
         }
@@ -122,7 +122,7 @@ pub fn evaluated(journal: &Journal, out: &Path) -> Result<bool> {
     match journal.mode() {
         Mode::Whole => Ok(false),
         Mode::Shard(s) => {
-            let n = Journal::read(journal.path())?.len();
+            let n = Journal::<Evaluation>::read(journal.path())?.len();
             let what = format!("{n} evaluations in {}", journal.path().display());
             shard_done(out, s.index, s.count, &what)?;
             Ok(true)

@@ -8,6 +8,7 @@ use std::io::Write;
 use std::path::Path;
 use std::path::PathBuf;
 use vamp::report::files;
+use vamp::study::journal::Entry;
 use vamp::study::progress::Progress;
 use vamp::study::thresholds::Timing;
 use vamp::study::Journal;
@@ -76,7 +77,7 @@ pub fn open_journal_whole(out: &Path, resume: bool) -> Result<Journal> {
 
 /// Open a journal that sits in a folder of its own (created if need be)
 /// under the name journals go by, continuing it when `resume`.
-pub fn open_named_journal(dir: &Path, resume: bool) -> Result<Journal> {
+pub fn open_named_journal<R: Entry>(dir: &Path, resume: bool) -> Result<Journal<R>> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     Journal::open(&dir.join("journal.jsonl"), resume).map(registered)
 }
@@ -87,7 +88,7 @@ type JournalFailures = std::sync::Arc<std::sync::Mutex<Vec<String>>>;
 static OPENED: std::sync::Mutex<Opened> = std::sync::Mutex::new(Vec::new());
 
 /// Keep track of a journal's failed appends, to report them at the end.
-pub fn registered(j: Journal) -> Journal {
+pub fn registered<R: Entry>(j: Journal<R>) -> Journal<R> {
     let entry = (j.path().to_path_buf(), j.write_failures());
     OPENED.lock().expect("journal registry").push(entry);
     j

@@ -1,5 +1,5 @@
 //! The evaluation journal: an append-only JSON-lines file of finished
-//! evaluations, each line flushed and fsync'd, keyed by a hash of the exact
+//! evaluations (or of any other [`Entry`]), each line flushed and fsync'd, keyed by a hash of the exact
 //! design, model, objective settings and the code's physics fingerprint
 //! (`crate::provenance::FINGERPRINT`): a resume after a code change answers
 //! nothing from the old code's results.
@@ -20,6 +20,8 @@
 //! the merged study is the single-process study to the last bit.
 
 use super::evaluate::Evaluation;
+use serde::de::DeserializeOwned;
+use serde::Serialize;
 use sha2::{Digest, Sha256};
 use std::collections::HashMap;
 use std::fs::{File, OpenOptions};
@@ -127,11 +129,26 @@ pub struct Missing {
     pub design: Vec<String>,
 }
 
-/// An open journal and the evaluations it already holds.
-pub struct Journal {
+/// What a journal can hold: a finished result that serialises to one JSON
+/// line and carries the key it answers.
+pub trait Entry: Serialize + DeserializeOwned {
+    /// The journal key (a hash of everything that determines the result).
+    fn key(&self) -> &str;
+}
+
+impl Entry for Evaluation {
+    fn key(&self) -> &str {
+        &self.key
+    }
+}
+
+/// An open journal and the records it already holds: a study's
+/// evaluations by default, or any other [`Entry`] (the calibration's
+/// whole outer points).
+pub struct Journal<R = Evaluation> {
     path: PathBuf,
     file: Mutex<File>,
-    known: HashMap<String, Evaluation>,
+    known: HashMap<String, R>,
     /// Requests answered from `known` (to tell a stale journal from a short one).
     answered: std::sync::atomic::AtomicUsize,
     mode: Mutex<Mode>,
@@ -141,13 +158,13 @@ pub struct Journal {
     failures: std::sync::Arc<Mutex<Vec<String>>>,
 }
 
-impl Journal {
+impl<R: Entry> Journal<R> {
     /// Open (creating) a journal; with `resume`, read what it holds.
-    pub fn open(path: &Path, resume: bool) -> anyhow::Result<Journal> {
+    pub fn open(path: &Path, resume: bool) -> anyhow::Result<Journal<R>> {
         let mut known = HashMap::new();
         if resume && path.exists() {
-            for e in Journal::read(path)? {
-                known.insert(e.key.clone(), e);
+            for e in Journal::<R>::read(path)? {
+                known.insert(e.key().to_string(), e);
             }
         } else if path.exists() {
             std::fs::remove_file(path)?;
@@ -170,13 +187,13 @@ impl Journal {
     }
 
     /// Read every record of a journal file (a torn or foreign line is skipped).
-    pub fn read(path: &Path) -> anyhow::Result<Vec<Evaluation>> {
+    pub fn read(path: &Path) -> anyhow::Result<Vec<R>> {
         let reader = BufReader::new(File::open(path)?);
         let mut out = Vec::new();
         for line in reader.lines() {
             let Ok(line) = line else { break };
             // a torn or foreign line is skipped, never fatal
-            if let Ok(e) = serde_json::from_str::<Evaluation>(&line) {
+            if let Ok(e) = serde_json::from_str::<R>(&line) {
                 out.push(e);
             }
         }
@@ -233,7 +250,7 @@ impl Journal {
     }
 
     /// A finished evaluation with this key, if the journal has one.
-    pub fn get(&self, key: &str) -> Option<&Evaluation> {
+    pub fn get(&self, key: &str) -> Option<&R> {
         let e = self.known.get(key);
         if e.is_some() {
             self.answered
@@ -248,7 +265,7 @@ impl Journal {
     }
 
     /// Append one finished evaluation durably.
-    pub fn append(&self, e: &Evaluation) -> anyhow::Result<()> {
+    pub fn append(&self, e: &R) -> anyhow::Result<()> {
         let mut line = serde_json::to_string(e)?;
         line.push('\n');
         let mut f = self.file.lock().expect("journal lock");

@@ -164,7 +164,7 @@ pub fn union(dir: &Path, plan: &Plan) -> Result<Vec<Evaluation>> {
             continue;
         }
         let mut seen = std::collections::BTreeSet::new();
-        for e in Journal::read(&path)? {
+        for e in Journal::<Evaluation>::read(&path)? {
             // a resumed shard never writes a key twice; a key in two shards is
             // a plan that changed under the run
             if !seen.insert(e.key.clone()) {

@@ -2,7 +2,7 @@
 //! mechanism's threshold and running the paper's cases, with a journal of
 //! whole outer points.
 
-use super::claims::{claim_checks, claim_ids, mismatch, reproduces, ClaimCheck};
+use super::claims::{claim_checks, mismatch, reproduces, ClaimCheck};
 use super::outer::{MechanismFit, OuterEval, OuterRecord};
 use super::spec::{CalibrationStudy, INVALID_COST, TIMED_OUT};
 use crate::cases::{case, Case, CASES};
@@ -32,7 +32,7 @@ pub struct Calibrator<'a> {
     /// paper's thresholds.
     pub cases: Vec<(Case, Model)>,
     journal: Option<&'a Journal>,
-    outer: Option<&'a Journal>,
+    outer: Option<&'a Journal<OuterEval>>,
     prefix: String,
     /// This run's outer evaluations by key and the log of its requests.
     memo: Memo<'a, OuterEval>,
@@ -47,7 +47,7 @@ impl<'a> Calibrator<'a> {
         spec: &'a CalibrationStudy,
         controls: Vec<Model>,
         journal: Option<&'a Journal>,
-        outer: Option<&'a Journal>,
+        outer: Option<&'a Journal<OuterEval>>,
     ) -> anyhow::Result<Calibrator<'a>> {
         let bounds = (spec.tuning.min, spec.tuning.max);
         let inner = inner_spec(
@@ -122,10 +122,7 @@ impl<'a> Calibrator<'a> {
         let values = self.values(unit);
         let key = hash(&format!("{}{:?}", self.prefix, values));
         let (eval, reused) = if let Some(e) = self.outer.and_then(|j| j.get(&key)) {
-            (
-                OuterEval::from_evaluation(e, &self.spec.mechanisms, &claim_ids()),
-                true,
-            )
+            (e.clone(), true)
         } else {
             let (e, computed) = self.memo.once(&key.clone(), || {
                 let e = self.compute(key, &values);
@@ -135,7 +132,7 @@ impl<'a> Calibrator<'a> {
                     return e;
                 }
                 if let Some(j) = self.outer {
-                    if let Err(err) = j.append(&e.to_evaluation()) {
+                    if let Err(err) = j.append(&e) {
                         self.warnings.lock().expect("warnings lock").push(format!(
                             "warning: could not write the journal {}: {err}",
                             j.path().display()

@@ -33,9 +33,8 @@
 //! costs [`INVALID_COST`], and the record says why.
 //!
 //! **Journal.** Inner evaluations go through the [`Evaluator`] and its
-//! journal; each whole outer point is journaled too (as an [`Evaluation`]
-//! whose scores are the numbers above), so a resumed study answers it at
-//! once.
+//! journal; each whole outer point ([`outer::OuterEval`]) is journaled
+//! too, in a journal of its own, so a resumed study answers it at once.
 //!
 //! The study file lives in [`spec`], the claims in [`claims`], the outer
 //! points in [`outer`], their evaluation in [`calibrator`], the results in

@@ -37,7 +37,7 @@ pub fn run(
     spec: &CalibrationStudy,
     controls: Vec<Model>,
     journal: Option<&Journal>,
-    outer: Option<&Journal>,
+    outer: Option<&Journal<OuterEval>>,
     progress: &dyn Progress,
 ) -> Result<CalibrationReport> {
     let start = Instant::now();
