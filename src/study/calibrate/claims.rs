@@ -12,7 +12,7 @@ pub struct ClaimCheck {
     pub holds: bool,
     /// How far it is from holding (0 when it holds; see the module docs).
     pub shortfall: f64,
-    /// The numbers that decide it (empty when read back from the journal).
+    /// The numbers that decide it (cleared in the journalled outer points).
     #[serde(default)]
     pub evidence: String,
     #[serde(default)]
@@ -153,4 +153,47 @@ pub fn claim_ids() -> Vec<String> {
         .map(|c| c.as_str().to_string())
         .chain([Mechanism::InertiaFree, Mechanism::Inertial].map(control_gain_id))
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn check(id: &str, holds: bool, shortfall: f64) -> ClaimCheck {
+        ClaimCheck {
+            id: id.into(),
+            holds,
+            shortfall,
+            evidence: String::new(),
+            reason: None,
+        }
+    }
+
+    #[test]
+    fn the_outer_cost_weighs_distances_by_the_tolerance_and_shortfalls_by_the_claim_weight() {
+        let m = Matching {
+            tolerance: 0.01,
+            claim_weight: 10.0,
+            control_gain: 0.0,
+        };
+        let claims = [check("a", true, 0.0), check("b", false, 0.25)];
+        let cost = mismatch(&[0.02, 0.005], &claims, &m);
+        assert!((cost - (2.5 + 2.5)).abs() < 1e-12, "{cost}");
+        assert!(!reproduces(&[0.02, 0.005], &claims, &m));
+        // every threshold within the tolerance, but a claim fails
+        assert!(!reproduces(&[0.01, 0.005], &claims, &m));
+        assert!(reproduces(&[0.01, 0.005], &claims[..1], &m));
+    }
+
+    #[test]
+    fn the_ids_are_the_paper_claims_then_one_control_gain_check_per_mechanism() {
+        let ids = claim_ids();
+        assert_eq!(ids.len(), ClaimId::ALL.len() + 2);
+        assert!(ids[..ClaimId::ALL.len()]
+            .iter()
+            .all(|id| !id.starts_with(CONTROL_GAIN)));
+        assert!(ids[ClaimId::ALL.len()..]
+            .iter()
+            .all(|id| id.starts_with(CONTROL_GAIN)));
+    }
 }

@@ -288,3 +288,58 @@ pub fn tune(
         stopped,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn pts(v: &[(f64, Option<f64>)]) -> Vec<Point> {
+        v.iter()
+            .map(|&(threshold, value)| Point { threshold, value })
+            .collect()
+    }
+
+    /// A staircase: the optimum at 0.3 on a plateau from 0.2 to 0.4 at a 5 %
+    /// tolerance, an infeasible sample, and a second plateau of the same
+    /// height at 0.7.
+    fn staircase() -> Vec<Point> {
+        pts(&[
+            (0.5, Some(0.5)),
+            (0.1, Some(0.6)),
+            (0.3, Some(1.0)),
+            (0.2, Some(0.97)),
+            (0.4, Some(0.96)),
+            (0.6, None),
+            (0.7, Some(0.99)),
+            (0.3, Some(0.0)),
+        ])
+    }
+
+    #[test]
+    fn the_plateau_spans_the_samples_within_the_tolerance_of_the_best() {
+        let p = plateau(&staircase(), 0.05).unwrap();
+        assert_eq!((p.at, p.value, p.level), (0.3, 1.0, 0.95));
+        assert_eq!((p.lo, p.hi, p.samples), (0.2, 0.4, 3));
+        assert!((p.width - 0.2).abs() < 1e-15);
+        // the neighbours that fall off it bound where the edges can be
+        assert_eq!((p.outer_lo, p.outer_hi), (Some(0.1), Some(0.5)));
+        assert_eq!(p.distance(0.25), 0.0);
+        assert!((p.distance(0.45) - 0.05).abs() < 1e-15);
+    }
+
+    #[test]
+    fn the_best_sample_breaks_ties_to_the_smaller_threshold_and_skips_the_infeasible() {
+        let b = best(&pts(&[(0.4, Some(1.0)), (0.2, Some(1.0)), (0.1, None)])).unwrap();
+        assert_eq!(b.threshold, 0.2);
+        assert!(best(&pts(&[(0.1, None)])).is_none());
+        assert!(plateau(&pts(&[(0.1, None)]), 0.05).is_none());
+    }
+
+    #[test]
+    fn the_distance_to_optimal_counts_every_plateau_of_the_same_height() {
+        let s = staircase();
+        assert_eq!(distance_to_optimal(&s, 0.05, 0.3), Some(0.0));
+        // 0.65 is nearer the second plateau (0.7) than the optimum's (0.4)
+        assert!((distance_to_optimal(&s, 0.05, 0.65).unwrap() - 0.05).abs() < 1e-12);
+    }
+}
