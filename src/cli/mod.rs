@@ -99,35 +99,7 @@ pub enum Command {
     },
     /// Write a Slurm job array that runs a sampled study as N shards, and a
     /// merge job after it (afterok); with --submit, submit both.
-    Slurm {
-        /// The study file, e.g. studies/sensitivity-inertial.toml.
-        study: PathBuf,
-        /// Output folder, on a file system every node sees.
-        #[arg(long)]
-        out: PathBuf,
-        /// Array tasks, one shard each.
-        #[arg(long)]
-        tasks: usize,
-        /// The study command: sensitivity, map, frf, optimise, compare or
-        /// thresholds (all but map and optimise are read off the study file).
-        #[arg(long)]
-        kind: Option<String>,
-        /// Slurm partition.
-        #[arg(long)]
-        partition: Option<String>,
-        /// Time limit per task, as Slurm writes it (e.g. 01:00:00).
-        #[arg(long)]
-        time: Option<String>,
-        /// Cores per task (vamp sizes its threads from SLURM_CPUS_PER_TASK).
-        #[arg(long)]
-        cpus_per_task: Option<usize>,
-        /// Submit with sbatch and print the job ids.
-        #[arg(long)]
-        submit: bool,
-        /// Further options of the study command, e.g. -- --x generator.resistance --y dyad.l2_initial.
-        #[arg(last = true)]
-        args: Vec<String>,
-    },
+    Slurm(slurm::SlurmArgs),
 }
 
 /// Where a model comes from: a built-in case, a model file, overrides.
@@ -173,10 +145,9 @@ impl Command {
             | Command::Thresholds(a)
             | Command::Calibrate(a)
             | Command::Compare(a) => Some(&a.out),
-            Command::Modes { .. }
-            | Command::Cases
-            | Command::Merge { .. }
-            | Command::Slurm { .. } => None,
+            Command::Modes { .. } | Command::Cases | Command::Merge { .. } | Command::Slurm(_) => {
+                None
+            }
         }
     }
 }
@@ -212,29 +183,7 @@ pub fn run(cli: Cli) -> Result<()> {
                 .with_context(|| format!("the shards' command `{}`", argv.join(" ")))?;
             run(cli)
         }
-        Command::Slurm {
-            study,
-            out,
-            tasks,
-            kind,
-            partition,
-            time,
-            cpus_per_task,
-            submit,
-            args,
-        } => slurm::slurm(&slurm::SlurmArgs {
-            job: vamp::report::slurm::JobArray {
-                study,
-                out,
-                tasks,
-                partition,
-                time,
-                cpus_per_task,
-                args,
-            },
-            kind,
-            submit,
-        }),
+        Command::Slurm(a) => slurm::slurm(&a),
         Command::Simulate { model, out } => {
             let m = model.load()?;
             let run = vamp::sim::simulate(&m)?;

@@ -3,18 +3,56 @@
 
 use super::cluster::SHARDABLE;
 use anyhow::{bail, Context, Result};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use vamp::report::files::write_atomic;
 use vamp::report::slurm::{scripts, JobArray};
 use vamp::study::shards::SHARDS;
 
 /// Options of `vamp slurm`.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, clap::Args)]
 pub struct SlurmArgs {
-    pub job: JobArray,
-    /// The study command (`--kind`), else inferred from the study file.
+    /// The study file, e.g. studies/sensitivity-inertial.toml.
+    pub study: PathBuf,
+    /// Output folder, on a file system every node sees.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Array tasks, one shard each.
+    #[arg(long)]
+    pub tasks: usize,
+    /// The study command: sensitivity, map, frf, optimise, compare or
+    /// thresholds (all but map and optimise are read off the study file).
+    #[arg(long)]
     pub kind: Option<String>,
+    /// Slurm partition.
+    #[arg(long)]
+    pub partition: Option<String>,
+    /// Time limit per task, as Slurm writes it (e.g. 01:00:00).
+    #[arg(long)]
+    pub time: Option<String>,
+    /// Cores per task (vamp sizes its threads from SLURM_CPUS_PER_TASK).
+    #[arg(long)]
+    pub cpus_per_task: Option<usize>,
+    /// Submit with sbatch and print the job ids.
+    #[arg(long)]
     pub submit: bool,
+    /// Further options of the study command, e.g. -- --x generator.resistance --y mechanism.l2.
+    #[arg(last = true)]
+    pub args: Vec<String>,
+}
+
+impl SlurmArgs {
+    /// The job array these options describe.
+    fn job(&self) -> JobArray {
+        JobArray {
+            study: self.study.clone(),
+            out: self.out.clone(),
+            tasks: self.tasks,
+            partition: self.partition.clone(),
+            time: self.time.clone(),
+            cpus_per_task: self.cpus_per_task,
+            args: self.args.clone(),
+        }
+    }
 }
 
 /// The study command that runs a study file: from `--kind`, else from its tables.
@@ -60,7 +98,7 @@ fn kind_of(study: &Path, kind: Option<&str>) -> Result<String> {
 /// `vamp slurm`: write `DIR/job.sbatch` and `DIR/merge.sbatch`, and with
 /// `--submit` submit both, the merge after the array (`afterok`).
 pub fn slurm(args: &SlurmArgs) -> Result<()> {
-    let a = &args.job;
+    let a = &args.job();
     if a.tasks == 0 {
         bail!("--tasks = 0: give at least 1 array task");
     }
