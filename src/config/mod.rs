@@ -105,6 +105,13 @@ impl Model {
         v.as_float().or_else(|| v.as_integer().map(|i| i as f64))
     }
 
+    /// This model with one numeric key set (a MODEL.md key such as
+    /// `mechanism.l2`, or one element such as `mechanism.friction_coulomb[0]`),
+    /// the value kept exactly; the counterpart of [`Model::number`].
+    pub fn with_number(&self, key: &str, value: f64) -> Result<Model, ConfigError> {
+        self.with_overrides(&[format!("{key}={value:?}")])
+    }
+
     /// This model as TOML text that `Model::from_toml_str` reads back unchanged.
     pub fn to_toml_string(&self) -> String {
         toml::to_string(self).expect("a Model always serialises")
@@ -370,4 +377,25 @@ fn node_ok(key: &str, node: usize, nodes: usize, w_fixed: bool) -> Result<(), Co
         ));
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_number_set_by_key_reads_back_exactly() {
+        let x = 0.212_345_678_901_234_5;
+        let m = Model::default().with_number("mechanism.l2", x).unwrap();
+        assert_eq!(m.number("mechanism.l2"), Some(x));
+        assert_eq!(m.mechanism.l2, x);
+        let f = Model::default()
+            .with_number("mechanism.friction_coulomb[1]", 0.003)
+            .unwrap();
+        assert_eq!(f.mechanism.friction_coulomb, [0.0, 0.003]);
+        // integers read as floats; an unknown key is an error that names it
+        assert_eq!(m.number("beam.elements"), Some(10.0));
+        let e = m.with_number("beam.lenght", 1.0).unwrap_err().to_string();
+        assert!(e.contains("beam.lenght"), "{e}");
+    }
 }

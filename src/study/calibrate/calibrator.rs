@@ -63,7 +63,7 @@ impl<'a> Calibrator<'a> {
             if let Some(e) = spec.mechanisms.iter().find(|e| e.case == c.name) {
                 m = m
                     .with_overrides(&e.set)?
-                    .with_overrides(&[format!("{THRESHOLD_KEY}={:?}", e.paper)])?;
+                    .with_number(THRESHOLD_KEY, e.paper)?;
             }
             m.validate()?;
             cases.push((c, m));

@@ -205,7 +205,7 @@ impl<'a> Evaluator<'a> {
             }
             models.push(self.model_with(&perturbed, extra).and_then(|mm| {
                 let w = mm.initial.w_attach * m.amplitude;
-                mm.with_overrides(&[format!("initial.w_attach={w:?}")])
+                mm.with_number("initial.w_attach", w)
                     .map_err(|e| e.to_string())
             }));
         }

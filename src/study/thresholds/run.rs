@@ -172,7 +172,7 @@ pub fn run(
             let asm = &spec.assumptions[a];
             let value = asm.values[v];
             let entry = &spec.mechanisms[m];
-            let base = models[m].with_overrides(&[format!("{}={value:?}", asm.key)])?;
+            let base = models[m].with_number(&asm.key, value)?;
             let ev = Evaluator::new(&inner, base, journal)
                 .with_observer(observe)
                 .for_job(models.len() + c);

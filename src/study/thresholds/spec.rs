@@ -337,7 +337,7 @@ pub(crate) fn mechanism_models(
 /// Check that a key takes a value on a model.
 pub(crate) fn check_key(model: &Model, key: &str, value: f64, at: &str) -> Result<(), ConfigError> {
     model
-        .with_overrides(&[format!("{key}={value:?}")])
+        .with_number(key, value)
         .and_then(|m| m.validate())
         .map_err(|e| {
             bad(
