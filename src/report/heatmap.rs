@@ -1,7 +1,7 @@
 //! Heat maps of a score over two design variables, with contour lines, a
 //! constraint boundary and marked designs, written as PNG and SVG.
 
-use super::plot::{ensure_font_public, PlotError};
+use super::plot::{write_picture, Picture, PlotError};
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 
@@ -218,40 +218,22 @@ fn draw<DB: DrawingBackend>(
     Ok(())
 }
 
+/// The maps stacked in a column, as one picture.
+struct Stack<'a>(&'a [HeatMap]);
+
+impl Picture for Stack<'_> {
+    fn size(&self) -> (u32, u32) {
+        (900, 620 * self.0.len() as u32)
+    }
+    fn paint<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, plotters::coord::Shift>,
+    ) -> Result<(), String> {
+        draw(root, self.0)
+    }
+}
+
 /// Write `<dir>/<stem>.png` and `.svg`, the maps stacked in a column.
 pub fn write_heatmaps(dir: &Path, stem: &str, maps: &[HeatMap]) -> Result<[PathBuf; 2], PlotError> {
-    ensure_font_public()?;
-    let size = (900, 620 * maps.len() as u32);
-    let png = dir.join(format!("{stem}.png"));
-    let svg = dir.join(format!("{stem}.svg"));
-    let tmp = |p: &Path| {
-        p.with_file_name(format!(
-            ".{}.{}.tmp.{}",
-            p.file_stem().unwrap().to_string_lossy(),
-            std::process::id(),
-            p.extension().unwrap().to_string_lossy()
-        ))
-    };
-    let (pt, st) = (tmp(&png), tmp(&svg));
-    let fail = |p: &Path, message: String| PlotError::Draw {
-        path: p.to_path_buf(),
-        message,
-    };
-    {
-        let root = BitMapBackend::new(&pt, size).into_drawing_area();
-        draw(&root, maps).map_err(|e| fail(&png, e))?;
-        root.present().map_err(|e| fail(&png, e.to_string()))?;
-    }
-    {
-        let root = SVGBackend::new(&st, size).into_drawing_area();
-        draw(&root, maps).map_err(|e| fail(&svg, e))?;
-        root.present().map_err(|e| fail(&svg, e.to_string()))?;
-    }
-    for (a, b) in [(&pt, &png), (&st, &svg)] {
-        std::fs::rename(a, b).map_err(|source| PlotError::Io {
-            path: b.clone(),
-            source,
-        })?;
-    }
-    Ok([png, svg])
+    write_picture(dir, stem, &Stack(maps))
 }

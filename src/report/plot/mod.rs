@@ -15,5 +15,5 @@ pub mod render;
 
 pub use axes::{decade, decimate, format_tick};
 pub use model::*;
-pub(crate) use render::ensure_font_public;
 pub use render::{write_bar_chart, write_figure, PlotError};
+pub(crate) use render::{write_picture, Picture};

@@ -3,6 +3,7 @@
 
 use super::axes::*;
 use super::model::*;
+use crate::report::files::temp_path;
 use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
@@ -29,12 +30,6 @@ pub enum PlotError {
     Draw { path: PathBuf, message: String },
 }
 
-/// Register the bundled font with plotters, once per process (for the
-/// other figure writers of `report`).
-pub(crate) fn ensure_font_public() -> Result<(), PlotError> {
-    ensure_font()
-}
-
 /// Register the bundled font with plotters, once per process.
 fn ensure_font() -> Result<(), PlotError> {
     static DONE: OnceLock<bool> = OnceLock::new();
@@ -47,8 +42,41 @@ fn ensure_font() -> Result<(), PlotError> {
     }
 }
 
-/// Write `<dir>/<stem>.png` and `<dir>/<stem>.svg`; returns both paths.
-pub fn write_figure(dir: &Path, stem: &str, fig: &Figure) -> Result<[PathBuf; 2], PlotError> {
+/// A picture that draws the same on any plotters backend: a figure, a
+/// bar chart, a stack of heat maps.
+pub(crate) trait Picture {
+    /// Pixels, width by height.
+    fn size(&self) -> (u32, u32);
+    /// Draw onto `root`; the error in words.
+    fn paint<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>;
+}
+
+impl Picture for Figure {
+    fn size(&self) -> (u32, u32) {
+        Figure::size(self)
+    }
+    fn paint<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        draw(root, self).map_err(|e| e.to_string())
+    }
+}
+
+impl Picture for BarChart {
+    fn size(&self) -> (u32, u32) {
+        BarChart::size(self)
+    }
+    fn paint<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        draw_bars(root, self).map_err(|e| e.to_string())
+    }
+}
+
+/// Write `<dir>/<stem>.png` and `<dir>/<stem>.svg` of a picture; returns
+/// both paths. Each is drawn under a temporary name, then renamed into
+/// place: a kill leaves the old picture or the new one, never half of one.
+pub(crate) fn write_picture(
+    dir: &Path,
+    stem: &str,
+    picture: &impl Picture,
+) -> Result<[PathBuf; 2], PlotError> {
     ensure_font()?;
     std::fs::create_dir_all(dir).map_err(|source| PlotError::Io {
         path: dir.to_path_buf(),
@@ -56,39 +84,32 @@ pub fn write_figure(dir: &Path, stem: &str, fig: &Figure) -> Result<[PathBuf; 2]
     })?;
     let png = dir.join(format!("{stem}.png"));
     let svg = dir.join(format!("{stem}.svg"));
-    let size = fig.size();
-    // each drawn under a temporary name, then renamed into place: a kill
-    // leaves the old figure or the new one, never half of one
-    let (png_tmp, svg_tmp) = (temp_name(&png), temp_name(&svg));
+    let size = picture.size();
+    // plotters picks the image format by the extension, which the temporary
+    // name keeps
+    let (png_tmp, svg_tmp) = (temp_path(&png), temp_path(&svg));
+    let fail = |path: &Path, message: String| PlotError::Draw {
+        path: path.to_path_buf(),
+        message,
+    };
     {
         let root = BitMapBackend::new(&png_tmp, size).into_drawing_area();
-        draw(&root, fig).map_err(|e| draw_error(&png, e))?;
-        root.present().map_err(|e| draw_error(&png, e))?;
+        picture.paint(&root).map_err(|e| fail(&png, e))?;
+        root.present().map_err(|e| fail(&png, e.to_string()))?;
     }
     {
         let root = SVGBackend::new(&svg_tmp, size).into_drawing_area();
-        draw(&root, fig).map_err(|e| draw_error(&svg, e))?;
-        root.present().map_err(|e| draw_error(&svg, e))?;
+        picture.paint(&root).map_err(|e| fail(&svg, e))?;
+        root.present().map_err(|e| fail(&svg, e.to_string()))?;
     }
     rename(&png_tmp, &png)?;
     rename(&svg_tmp, &svg)?;
     Ok([png, svg])
 }
 
-/// A temporary name beside `path` with the same extension (plotters picks
-/// the image format by it), unique to this process and call.
-fn temp_name(path: &Path) -> PathBuf {
-    static N: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
-    let n = N.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-    let name = path
-        .file_name()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let ext = path
-        .extension()
-        .map(|e| e.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    path.with_file_name(format!(".{name}.{}-{n}.tmp.{ext}", std::process::id()))
+/// Write `<dir>/<stem>.png` and `<dir>/<stem>.svg`; returns both paths.
+pub fn write_figure(dir: &Path, stem: &str, fig: &Figure) -> Result<[PathBuf; 2], PlotError> {
+    write_picture(dir, stem, fig)
 }
 
 fn rename(from: &Path, to: &Path) -> Result<(), PlotError> {
@@ -96,16 +117,6 @@ fn rename(from: &Path, to: &Path) -> Result<(), PlotError> {
         path: to.to_path_buf(),
         source,
     })
-}
-
-fn draw_error<E: std::error::Error + Send + Sync>(
-    path: &Path,
-    e: DrawingAreaErrorKind<E>,
-) -> PlotError {
-    PlotError::Draw {
-        path: path.to_path_buf(),
-        message: e.to_string(),
-    }
 }
 
 fn rgb(c: Colour) -> RGBColor {
@@ -286,30 +297,7 @@ pub fn write_bar_chart(
     stem: &str,
     chart: &BarChart,
 ) -> Result<[PathBuf; 2], PlotError> {
-    ensure_font()?;
-    std::fs::create_dir_all(dir).map_err(|source| PlotError::Io {
-        path: dir.to_path_buf(),
-        source,
-    })?;
-    let png = dir.join(format!("{stem}.png"));
-    let svg = dir.join(format!("{stem}.svg"));
-    let size = chart.size();
-    // each drawn under a temporary name, then renamed into place: a kill
-    // leaves the old figure or the new one, never half of one
-    let (png_tmp, svg_tmp) = (temp_name(&png), temp_name(&svg));
-    {
-        let root = BitMapBackend::new(&png_tmp, size).into_drawing_area();
-        draw_bars(&root, chart).map_err(|e| draw_error(&png, e))?;
-        root.present().map_err(|e| draw_error(&png, e))?;
-    }
-    {
-        let root = SVGBackend::new(&svg_tmp, size).into_drawing_area();
-        draw_bars(&root, chart).map_err(|e| draw_error(&svg, e))?;
-        root.present().map_err(|e| draw_error(&svg, e))?;
-    }
-    rename(&png_tmp, &png)?;
-    rename(&svg_tmp, &svg)?;
-    Ok([png, svg])
+    write_picture(dir, stem, chart)
 }
 
 /// A bar's value as written at its end: four significant digits.
