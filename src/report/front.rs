@@ -30,7 +30,7 @@ pub fn front_figure(
     knee: Option<usize>,
     baselines: &[Baseline],
 ) -> Figure {
-    let un = |v: f64, k: usize| if senses[k] == Sense::Maximise { -v } else { v };
+    let un = |v: f64, k: usize| senses[k].flip(v);
     let pairs: Vec<(usize, usize)> = if scores.len() == 2 {
         vec![(0, 1)]
     } else {

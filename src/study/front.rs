@@ -34,11 +34,7 @@ pub fn minimised(e: &Evaluation, senses: &[Sense]) -> (Vec<f64>, f64) {
         .objectives
         .iter()
         .zip(senses)
-        .map(|(v, s)| match (v, s) {
-            (Some(x), Sense::Maximise) => -x,
-            (Some(x), Sense::Minimise) => *x,
-            (None, _) => f64::INFINITY,
-        })
+        .map(|(v, s)| v.map_or(f64::INFINITY, |x| s.flip(x)))
         .collect();
     let violation = if e.feasible { 0.0 } else { e.cost.max(1e-9) };
     (obj, violation)
@@ -76,10 +72,7 @@ impl FrontReport<'_> {
     /// A point in minimised form back in each score's own sense.
     pub fn unminimised(&self, v: &[f64]) -> Vec<f64> {
         let senses = self.ev.spec.objective.senses.as_deref().unwrap_or_default();
-        v.iter()
-            .zip(senses)
-            .map(|(v, s)| if *s == Sense::Maximise { -v } else { *v })
-            .collect()
+        v.iter().zip(senses).map(|(v, s)| s.flip(*v)).collect()
     }
 }
 
@@ -114,11 +107,7 @@ pub fn run<'a>(
     front.sort_by(|&a, &b| all[a].objectives[0].total_cmp(&all[b].objectives[0]));
     let points: Vec<Vec<f64>> = front.iter().map(|&i| all[i].objectives.clone()).collect();
     let reference: Vec<f64> = match &spec.objective.reference {
-        Some(r) => r
-            .iter()
-            .zip(&senses)
-            .map(|(v, s)| if *s == Sense::Maximise { -v } else { *v })
-            .collect(),
+        Some(r) => r.iter().zip(&senses).map(|(v, s)| s.flip(*v)).collect(),
         None => (0..scores.len())
             .map(|k| {
                 let lo = points.iter().map(|p| p[k]).fold(f64::INFINITY, f64::min);

@@ -172,10 +172,7 @@ impl Evaluator<'_> {
             None
         };
         let cost = match objective {
-            Some(v) => match spec.objective.sense {
-                Sense::Maximise => -v,
-                Sense::Minimise => v,
-            },
+            Some(v) => spec.objective.sense.flip(v),
             None => spec.evaluation.penalty + violation,
         };
         Evaluation {

@@ -12,6 +12,17 @@ pub enum Sense {
     Minimise,
 }
 
+impl Sense {
+    /// A value of a score in this sense as a minimiser sees it (negated
+    /// when maximised), and back again: the map is its own inverse.
+    pub fn flip(self, v: f64) -> f64 {
+        match self {
+            Sense::Maximise => -v,
+            Sense::Minimise => v,
+        }
+    }
+}
+
 /// How the ensemble of perturbed runs is summarised.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
