@@ -55,9 +55,6 @@ fn main() -> anyhow::Result<()> {
     let controls = spec.validate()?;
     // no inner or outer journal, no progress bar: `()` listens to nothing
     let report = calibrate::run(&spec, controls, None, None, &())?;
-    for warning in &report.warnings {
-        eprintln!("{warning}");
-    }
     std::fs::create_dir_all(&out)?;
     vamp::report::calibrate::write(std::path::Path::new(&out), &report)?;
     for line in vamp::report::calibrate::summary(&report) {

@@ -46,9 +46,6 @@ pub fn calibrate(args: &StudyArgs) -> Result<()> {
     let mut report =
         pool.install(|| cal::run(&spec, controls, Some(&journal), Some(&outer), &pb))?;
     pb.finish_and_clear();
-    for warning in &report.warnings {
-        eprintln!("{warning}");
-    }
     report.timing = update_timing(out, args.run.resume, report.wall_time_s, report.simulations)?;
     report::calibrate::write(out, &report)?;
     for line in report::calibrate::summary(&report) {

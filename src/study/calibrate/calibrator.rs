@@ -18,7 +18,6 @@ use crate::study::thresholds::{
     distance_to_optimal, inner_spec, tune, Pick, Picked, Point, THRESHOLD_KEY,
 };
 use rayon::prelude::*;
-use std::sync::Mutex;
 use std::time::Instant;
 
 /// Evaluates sets of assumptions of one calibration study.
@@ -36,8 +35,6 @@ pub struct Calibrator<'a> {
     prefix: String,
     /// This run's outer evaluations by key and the log of its requests.
     memo: Memo<'a, OuterEval>,
-    /// What went wrong on the way without stopping the study.
-    warnings: Mutex<Vec<String>>,
 }
 
 impl<'a> Calibrator<'a> {
@@ -87,7 +84,6 @@ impl<'a> Calibrator<'a> {
             outer,
             prefix,
             memo: Memo::default(),
-            warnings: Mutex::new(Vec::new()),
         })
     }
 
@@ -132,11 +128,9 @@ impl<'a> Calibrator<'a> {
                     return e;
                 }
                 if let Some(j) = self.outer {
+                    // the study goes on; the journal keeps the failure for its owner to report
                     if let Err(err) = j.append(&e) {
-                        self.warnings.lock().expect("warnings lock").push(format!(
-                            "warning: could not write the journal {}: {err}",
-                            j.path().display()
-                        ));
+                        j.note_write_failure(format!("{err:#}"));
                     }
                 }
                 e
@@ -287,12 +281,6 @@ impl<'a> Calibrator<'a> {
             simulations: sims + self.cases.len(),
             wall_time_s: start.elapsed().as_secs_f64(),
         }
-    }
-
-    /// The warnings so far (a journal that could not be written), for
-    /// the caller to show.
-    pub fn warnings(&self) -> Vec<String> {
-        self.warnings.lock().expect("warnings lock").clone()
     }
 
     /// Every outer evaluation so far, in request order.

@@ -112,9 +112,6 @@ pub struct CalibrationReport {
     pub outer_evaluations: usize,
     pub reused: usize,
     pub simulations: usize,
-    /// What went wrong on the way without stopping the study (not saved).
-    #[serde(skip)]
-    pub warnings: Vec<String>,
 }
 
 /// What a slice says about one variable.

@@ -146,6 +146,5 @@ pub fn run(
         outer_evaluations: all.len(),
         reused,
         simulations,
-        warnings: calibrator.warnings(),
     })
 }
