@@ -41,5 +41,5 @@ pub mod study;
 
 pub use config::Model;
 pub use control::Controller;
-pub use sim::{simulate, simulate_controlled, Run, SimError, Status};
+pub use sim::{simulate, simulate_controlled, Cause, Run, SimError, Status};
 pub use study::progress::Progress;

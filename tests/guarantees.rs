@@ -171,6 +171,10 @@ fn a_wall_clock_timeout_is_its_own_status_counted_apart_and_never_journaled() {
     )
     .unwrap();
     assert_eq!(run.summary.status, vamp::Status::Timeout);
+    assert!(matches!(
+        run.summary.cause,
+        Some(vamp::Cause::WallClock { limit_s, .. }) if limit_s == 1e-12
+    ));
     assert!(run.summary.reason.unwrap().contains("wall-clock"));
 
     let dir = tmp("timeout");

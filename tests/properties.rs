@@ -389,6 +389,17 @@ fn a_run_that_misses_the_audit_bound_is_refined_or_not_ok() {
     let once = m.with_overrides(&["solver.audit_refinements=0"]).unwrap();
     let s = simulate(&once).unwrap().summary;
     assert_eq!(s.status, Status::Diverged);
+    match s.cause {
+        Some(vamp::Cause::AuditMiss {
+            residual,
+            tolerance,
+            refinements,
+        }) => {
+            assert_eq!(residual, s.energy_audit_residual);
+            assert_eq!((tolerance, refinements), (tol, 0));
+        }
+        other => panic!("audit miss with cause {other:?}"),
+    }
     let why = s.reason.unwrap();
     assert!(
         why.contains("energy audit") && why.contains("solver.tolerance"),

@@ -176,6 +176,19 @@ fn hard_limit_stops_the_run_with_its_time() {
         .reach_margin
         .iter()
         .all(|&mu| mu >= m.simulation.limit_tolerance));
+    // the typed cause carries the same time and tolerance as the text
+    match r.summary.cause {
+        Some(vamp::Cause::Limit { time, tolerance }) => {
+            assert_eq!(time, t_lim);
+            assert_eq!(tolerance, m.simulation.limit_tolerance);
+        }
+        other => panic!("limit run with cause {other:?}"),
+    }
+    assert_eq!(r.summary.cause.unwrap().status(), Status::Limit);
+    assert_eq!(
+        r.summary.reason.as_deref(),
+        Some(r.summary.cause.unwrap().to_string().as_str())
+    );
     assert!(r.summary.reason.unwrap().contains("limit_tolerance"));
     assert!(r.summary.decay_rate_energy.unwrap().is_finite());
 }
@@ -188,6 +201,15 @@ fn exhausted_step_budget_is_reported_as_diverged() {
         .unwrap();
     let r = run(&m);
     assert_eq!(r.summary.status, Status::Diverged);
+    match r.summary.cause {
+        Some(vamp::Cause::StepBudget { time, max_steps }) => {
+            assert_eq!(max_steps, 50);
+            // stopped where the run ended, short of the end time
+            assert_eq!(time, r.summary.end_time);
+            assert!(time > 0.0 && time < m.simulation.duration);
+        }
+        other => panic!("exhausted budget with cause {other:?}"),
+    }
     assert!(r.summary.reason.unwrap().contains("max_steps"));
     assert!(r.series.t.last().unwrap() < &1.0);
 }

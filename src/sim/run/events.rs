@@ -7,7 +7,7 @@ use crate::control::Extremum;
 use crate::model::mechanism::Look;
 use crate::sim::integrator::dense_value;
 use crate::sim::system::Probe;
-use crate::sim::Status;
+use crate::sim::Cause;
 
 /// Scalar dense output of one functional over a step.
 #[derive(Debug, Clone, Copy, Default)]
@@ -226,13 +226,10 @@ impl Driver {
             if let Some(_th) = limit {
                 self.min_margin = self.min_margin.min(self.limit_tol);
                 self.limit_time = Some(t_stop);
-                self.fail(
-                    Status::Limit,
-                    format!(
-                        "the reach margin fell below simulation.limit_tolerance = {} m at t = {:.6} s",
-                        self.limit_tol, t_stop
-                    ),
-                );
+                self.fail(Cause::Limit {
+                    time: t_stop,
+                    tolerance: self.limit_tol,
+                });
             }
         } else {
             std::mem::swap(&mut self.y, &mut self.rodas.y1);
@@ -250,10 +247,7 @@ impl Driver {
             };
         }
         if self.y.iter().any(|v| !v.is_finite()) {
-            self.fail(
-                Status::Diverged,
-                format!("non-finite state at t = {:.6} s", self.t),
-            );
+            self.fail(Cause::NonFinite { time: self.t });
         }
     }
 }

@@ -15,7 +15,7 @@ mod result;
 mod stepper;
 
 pub use assembly::{assemble, assemble_controlled, assemble_reduced, Assembly, MakeController};
-pub use result::{Run, RunOptions, SimError, Status, Summary, TimeSeries};
+pub use result::{Cause, Run, RunOptions, SimError, Status, Summary, TimeSeries};
 pub use stepper::StepControl;
 
 use super::scores::{score, steady_amplitude, Scores};
@@ -64,12 +64,14 @@ pub fn simulate_controlled(
             return Ok(run);
         }
         if refinements == model.solver.audit_refinements {
-            s.status = Status::Diverged;
-            s.reason = Some(format!(
-                "energy audit {:.3e} of E(0) is above MODEL.md's {AUDIT_BOUND:e} at \
-                 solver.tolerance = {tolerance:e} (after {refinements} refinements)",
-                s.energy_audit_residual
-            ));
+            let cause = Cause::AuditMiss {
+                residual: s.energy_audit_residual,
+                tolerance,
+                refinements,
+            };
+            s.status = cause.status();
+            s.reason = Some(cause.to_string());
+            s.cause = Some(cause);
             return Ok(run);
         }
         refinements += 1;
@@ -166,7 +168,8 @@ fn run_at(
     let summary = Summary {
         status: drv.status,
         limit_time: drv.limit_time,
-        reason: drv.reason.clone(),
+        reason: drv.cause.map(|c| c.to_string()),
+        cause: drv.cause,
         decay_rate_energy: sc.decay_rate_energy,
         decay_rate_envelope: sc.decay_rate_envelope,
         settling_time: sc.settling_time,

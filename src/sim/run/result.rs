@@ -45,6 +45,97 @@ impl Status {
     }
 }
 
+/// Why a run stopped short of a clean end, with the time it happened: the
+/// typed form of [`Summary::reason`], which is its text.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Cause {
+    /// The reach margin fell below `simulation.limit_tolerance` (m): status `limit`.
+    Limit { time: f64, tolerance: f64 },
+    /// `solver.max_steps` attempts were spent: status `diverged`.
+    StepBudget { time: f64, max_steps: usize },
+    /// The step size fell below the underflow bound; `left_domain` when the
+    /// state had left the model's domain (a dyad that cannot be assembled):
+    /// status `diverged`.
+    StepSizeTooSmall { time: f64, left_domain: bool },
+    /// A state became infinite or NaN: status `diverged`.
+    NonFinite { time: f64 },
+    /// The caller's wall-clock limit (s) was exceeded: status `timeout`.
+    WallClock { time: f64, limit_s: f64 },
+    /// The run reached its end but its energy audit (a fraction of E(0))
+    /// stayed above MODEL.md's bound at the last `solver.tolerance` tried,
+    /// after `refinements` refinements: status `diverged`.
+    AuditMiss {
+        residual: f64,
+        tolerance: f64,
+        refinements: u32,
+    },
+}
+
+impl Cause {
+    /// The status a run with this cause ends with.
+    pub fn status(self) -> Status {
+        match self {
+            Cause::Limit { .. } => Status::Limit,
+            Cause::WallClock { .. } => Status::Timeout,
+            _ => Status::Diverged,
+        }
+    }
+
+    /// Simulated time at which the run stopped, s (none for an audit miss,
+    /// which is found at the end).
+    pub fn time(self) -> Option<f64> {
+        match self {
+            Cause::Limit { time, .. }
+            | Cause::StepBudget { time, .. }
+            | Cause::StepSizeTooSmall { time, .. }
+            | Cause::NonFinite { time }
+            | Cause::WallClock { time, .. } => Some(time),
+            Cause::AuditMiss { .. } => None,
+        }
+    }
+}
+
+impl std::fmt::Display for Cause {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match *self {
+            Cause::Limit { time, tolerance } => write!(
+                f,
+                "the reach margin fell below simulation.limit_tolerance = {tolerance} m at t = {time:.6} s"
+            ),
+            Cause::StepBudget { time, max_steps } => write!(
+                f,
+                "step budget solver.max_steps = {max_steps} exhausted at t = {time:.6} s"
+            ),
+            Cause::StepSizeTooSmall {
+                time,
+                left_domain: true,
+            } => write!(
+                f,
+                "step size underflow at t = {time:.9} s (the state left the model's domain)"
+            ),
+            Cause::StepSizeTooSmall {
+                time,
+                left_domain: false,
+            } => write!(f, "step size underflow at t = {time:.9} s"),
+            Cause::NonFinite { time } => write!(f, "non-finite state at t = {time:.6} s"),
+            Cause::WallClock { time, limit_s } => write!(
+                f,
+                "wall-clock limit of {limit_s} s exceeded at t = {time:.6} s"
+            ),
+            Cause::AuditMiss {
+                residual,
+                tolerance,
+                refinements,
+            } => write!(
+                f,
+                "energy audit {residual:.3e} of E(0) is above MODEL.md's {:e} at \
+                 solver.tolerance = {tolerance:e} (after {refinements} refinements)",
+                super::AUDIT_BOUND
+            ),
+        }
+    }
+}
+
 /// The uniform output grid, one entry per row of `timeseries.csv`.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct TimeSeries {
@@ -110,8 +201,12 @@ pub struct Summary {
     pub status: Status,
     /// Time the hard limit was reached, s (null unless status is "limit").
     pub limit_time: Option<f64>,
-    /// Why the run did not reach its end time, in words.
+    /// Why the run did not reach its end time, in words (the text of `cause`).
     pub reason: Option<String>,
+    /// The same, typed, with the time it happened (not written to
+    /// `summary.json`, whose `reason` and `limit_time` carry it).
+    #[serde(skip)]
+    pub cause: Option<Cause>,
     /// 1/s (null if fewer than two points in the window)
     pub decay_rate_energy: Option<f64>,
     /// 1/s (null if fewer than two peaks in the window)

@@ -5,7 +5,7 @@ use crate::config::Model;
 use crate::model::generator::Circuit;
 use crate::sim::integrator::{Rodas, StiffSystem};
 use crate::sim::system::{Coupled, Probe};
-use crate::sim::{RunOptions, Status, TimeSeries};
+use crate::sim::{Cause, RunOptions, Status, TimeSeries};
 use std::time::Instant;
 
 /// The step-size control of the stepping loop, by name. The run uses
@@ -80,7 +80,7 @@ pub(super) struct Driver {
     pub(super) series: TimeSeries,
     pub(super) status: Status,
     pub(super) limit_time: Option<f64>,
-    pub(super) reason: Option<String>,
+    pub(super) cause: Option<Cause>,
     pub(super) min_margin: f64,
     pub(super) steps: usize,
     pub(super) rejected: usize,
@@ -129,7 +129,7 @@ impl Driver {
             series: TimeSeries::default(),
             status: Status::Ok,
             limit_time: None,
-            reason: None,
+            cause: None,
             min_margin: f64::INFINITY,
             steps: 0,
             rejected: 0,
@@ -157,9 +157,9 @@ impl Driver {
         d
     }
 
-    pub(super) fn fail(&mut self, status: Status, reason: String) {
-        self.status = status;
-        self.reason = Some(reason);
+    pub(super) fn fail(&mut self, cause: Cause) {
+        self.status = cause.status();
+        self.cause = Some(cause);
     }
 
     pub(super) fn run(&mut self, opts: &RunOptions, start: Instant) {
@@ -173,26 +173,20 @@ impl Driver {
         let watches = self.system.controller.watches_extrema();
         while self.t < self.t_end && self.status == Status::Ok {
             if self.steps + self.rejected >= self.max_steps {
-                self.fail(
-                    Status::Diverged,
-                    format!(
-                        "step budget solver.max_steps = {} exhausted at t = {:.6} s",
-                        self.max_steps, self.t
-                    ),
-                );
+                self.fail(Cause::StepBudget {
+                    time: self.t,
+                    max_steps: self.max_steps,
+                });
                 break;
             }
             if let Some(limit) = opts.wall_limit_s {
                 if (self.steps + self.rejected).is_multiple_of(ctl.clock_every)
                     && start.elapsed().as_secs_f64() > limit
                 {
-                    self.fail(
-                        Status::Timeout,
-                        format!(
-                            "wall-clock limit of {limit} s exceeded at t = {:.6} s",
-                            self.t
-                        ),
-                    );
+                    self.fail(Cause::WallClock {
+                        time: self.t,
+                        limit_s: limit,
+                    });
                     break;
                 }
             }
@@ -215,11 +209,10 @@ impl Driver {
                     self.rejected += 1;
                     h = step * ctl.domain_shrink;
                     if h < ctl.underflow * self.t_end.max(1.0) {
-                        let reason = format!(
-                            "step size underflow at t = {:.9} s (the state left the model's domain)",
-                            self.t
-                        );
-                        self.fail(Status::Diverged, reason);
+                        self.fail(Cause::StepSizeTooSmall {
+                            time: self.t,
+                            left_domain: true,
+                        });
                     }
                     continue;
                 }
@@ -229,8 +222,10 @@ impl Driver {
                 self.rejected += 1;
                 h = step * factor.min(ctl.reject_max);
                 if h < ctl.underflow * self.t_end.max(1.0) {
-                    let reason = format!("step size underflow at t = {:.9} s", self.t);
-                    self.fail(Status::Diverged, reason);
+                    self.fail(Cause::StepSizeTooSmall {
+                        time: self.t,
+                        left_domain: false,
+                    });
                 }
                 continue;
             }
