@@ -7,7 +7,7 @@
 use std::path::Path;
 use std::time::Instant;
 use vamp::study::evaluate::Evaluator;
-use vamp::study::map::{axis_variable, modal_map, simulate_map};
+use vamp::study::map::{axes, modal_map, simulate_map};
 use vamp::study::StudySpec;
 
 const STUDY: &str = r#"
@@ -58,8 +58,7 @@ fn main() -> anyhow::Result<()> {
     let spec = StudySpec::from_toml_str(STUDY)?;
     spec.validate()?;
     let base = spec.base_model(Path::new("."))?;
-    let ix = axis_variable(&spec.variables, "generator.resistance").map_err(anyhow::Error::msg)?;
-    let iy = axis_variable(&spec.variables, "mechanism.l2").map_err(anyhow::Error::msg)?;
+    let (ix, iy) = axes(&spec.variables, "generator.resistance", "mechanism.l2")?;
     let (n, m) = (POINTS, 4 * POINTS - 3);
     let start = Instant::now();
     // no journal; the other variables (none here) at the base

@@ -2,12 +2,12 @@
 //! simulation and from the linear modal analysis, with heat maps.
 
 use super::common::{pool, progress, RunArgs};
-use anyhow::{bail, Result};
+use anyhow::Result;
 use std::path::PathBuf;
 use std::time::Instant;
 use vamp::study::evaluate::{Evaluator, Record};
 use vamp::study::journal::ShardBy;
-use vamp::study::map::{axis_variable, modal_map, simulate_map};
+use vamp::study::map::{self, modal_map, simulate_map};
 
 /// Options of `vamp map`.
 #[derive(Debug, Clone, clap::Args)]
@@ -37,20 +37,11 @@ pub struct MapArgs {
 pub fn map(args: &MapArgs) -> Result<()> {
     let (study, out) = (args.study.as_path(), args.out.as_path());
     let (spec, mut base) = vamp::study::load(study)?;
-    if args.points < 2 || args.points > 201 {
-        bail!("--points = {}: give 2 to 201 points per axis", args.points);
-    }
+    map::check_points(args.points)?;
     if let Some(at) = &args.at {
         base = vamp::study::best::read_best(at)?;
     }
-    let ix = axis_variable(&spec.variables, &args.x).map_err(anyhow::Error::msg)?;
-    let iy = axis_variable(&spec.variables, &args.y).map_err(anyhow::Error::msg)?;
-    if ix == iy {
-        bail!(
-            "--x and --y are both {}: give two different variables",
-            args.x
-        );
-    }
+    let (ix, iy) = map::axes(&spec.variables, &args.x, &args.y)?;
     let n = args.points;
     let m = 4 * n - 3;
     let journal = super::cluster::open_sharded(out, args.run.resume, ShardBy::Key)?;

@@ -42,25 +42,61 @@ pub struct ModalMap {
     pub rate: Vec<Vec<Option<f64>>>,
 }
 
+/// Why a map cannot be drawn over the axes or the grid it is asked for.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum AxisError {
+    /// A grid with too few or too many points per axis.
+    #[error("--points = {0}: give 2 to 201 points per axis")]
+    Points(usize),
+    /// A key that is no variable of the study.
+    #[error("--x/--y {key}: not a variable of this study; its numeric variables are {}", numeric.join(", "))]
+    NotAVariable { key: String, numeric: Vec<String> },
+    /// A variable without a real range (a choice, or an integer).
+    #[error("--x/--y {key}: a map sweeps a real-valued variable with min and max")]
+    NotReal { key: String },
+    /// The same variable on both axes.
+    #[error("--x and --y are both {key}: give two different variables")]
+    Same { key: String },
+}
+
+/// The points per axis of a simulated map: 2 to 201.
+pub fn check_points(n: usize) -> Result<(), AxisError> {
+    if (2..=201).contains(&n) {
+        Ok(())
+    } else {
+        Err(AxisError::Points(n))
+    }
+}
+
 /// The index of a study variable that a map can sweep.
-pub fn axis_variable(vars: &[Variable], key: &str) -> Result<usize, String> {
-    let i = vars.iter().position(|v| v.key == key).ok_or_else(|| {
-        let names: Vec<&str> = vars
-            .iter()
-            .filter(|v| v.has_range())
-            .map(|v| v.key.as_str())
-            .collect();
-        format!(
-            "--x/--y {key}: not a variable of this study; its numeric variables are {}",
-            names.join(", ")
-        )
-    })?;
+pub fn axis_variable(vars: &[Variable], key: &str) -> Result<usize, AxisError> {
+    let i = vars
+        .iter()
+        .position(|v| v.key == key)
+        .ok_or_else(|| AxisError::NotAVariable {
+            key: key.to_string(),
+            numeric: vars
+                .iter()
+                .filter(|v| v.has_range())
+                .map(|v| v.key.clone())
+                .collect(),
+        })?;
     if !vars[i].has_range() || vars[i].integer {
-        return Err(format!(
-            "--x/--y {key}: a map sweeps a real-valued variable with min and max"
-        ));
+        return Err(AxisError::NotReal {
+            key: key.to_string(),
+        });
     }
     Ok(i)
+}
+
+/// The indices of the two study variables on a map's axes `x` and `y`.
+pub fn axes(vars: &[Variable], x: &str, y: &str) -> Result<(usize, usize), AxisError> {
+    let ix = axis_variable(vars, x)?;
+    let iy = axis_variable(vars, y)?;
+    if ix == iy {
+        return Err(AxisError::Same { key: x.to_string() });
+    }
+    Ok((ix, iy))
 }
 
 fn axis(v: &Variable, n: usize) -> Axis {
@@ -129,4 +165,54 @@ pub fn first_mode_rate(model: &crate::Model) -> Option<f64> {
     let r = modal_analysis(model).ok()?;
     let d = r.damped.first()?;
     Some(d.damping_ratio * 2.0 * std::f64::consts::PI * d.freq_hz)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn vars() -> Vec<Variable> {
+        let mut node = Variable::numeric("mechanism.attach_node", 2.0, 8.0, false);
+        node.integer = true;
+        let mut elbow = Variable::numeric("mechanism.elbow", f64::NAN, f64::NAN, false);
+        elbow.choices = Some(vec!["left".into(), "right".into()]);
+        vec![
+            Variable::numeric("generator.resistance", 1.0, 100.0, true),
+            elbow,
+            Variable::numeric("mechanism.l2", 0.2, 0.22, false),
+            node,
+        ]
+    }
+
+    #[test]
+    fn a_map_sweeps_two_different_real_variables_and_names_the_others() {
+        let v = vars();
+        assert_eq!(axes(&v, "mechanism.l2", "generator.resistance"), Ok((2, 0)));
+        let e = axes(&v, "beam.length", "mechanism.l2").unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "--x/--y beam.length: not a variable of this study; its numeric variables are generator.resistance, mechanism.l2, mechanism.attach_node"
+        );
+        for key in ["mechanism.elbow", "mechanism.attach_node"] {
+            assert_eq!(
+                axes(&v, "mechanism.l2", key),
+                Err(AxisError::NotReal { key: key.into() })
+            );
+        }
+        assert_eq!(
+            axes(&v, "mechanism.l2", "mechanism.l2").unwrap_err().to_string(),
+            "--x and --y are both mechanism.l2: give two different variables"
+        );
+    }
+
+    #[test]
+    fn a_map_has_2_to_201_points_per_axis() {
+        assert_eq!(check_points(2), Ok(()));
+        assert_eq!(check_points(201), Ok(()));
+        assert_eq!(check_points(1), Err(AxisError::Points(1)));
+        assert_eq!(
+            check_points(202).unwrap_err().to_string(),
+            "--points = 202: give 2 to 201 points per axis"
+        );
+    }
 }
