@@ -188,27 +188,14 @@ pub fn run(cli: Cli) -> Result<()> {
             let m = model.load()?;
             let run = vamp::sim::simulate(&m)?;
             vamp::report::run::write_run(&out, &m, &run)?;
-            let s = &run.summary;
-            eprintln!(
-                "{}: status {}{}, decay rate {} 1/s (energy), {} 1/s (envelope), settling {} s, {} steps in {:.1} ms",
-                out.display(),
-                serde_json::to_string(&s.status)?.trim_matches('"'),
-                s.limit_time.map(|t| format!(" at t = {t:.4} s")).unwrap_or_default(),
-                vamp::report::run::opt(s.decay_rate_energy),
-                vamp::report::run::opt(s.decay_rate_envelope),
-                vamp::report::run::opt(s.settling_time),
-                s.steps,
-                s.wall_time_s * 1e3
-            );
+            eprintln!("{}", vamp::report::run::summary_line(&out, &run));
             Ok(())
         }
         Command::Modes { model, json } => {
             let m = model.load()?;
             let rep = vamp::sim::modal_analysis(&m)?;
             if json {
-                let rep =
-                    vamp::provenance::Provenance::now(None).stamp(serde_json::to_value(&rep)?);
-                crate::outln!("{}", serde_json::to_string_pretty(&rep)?);
+                crate::outln!("{}", vamp::report::run::modes_json(&rep)?);
             } else {
                 output::say(&vamp::report::run::modes_table(&rep))?;
             }

@@ -57,9 +57,33 @@ pub const SERIES_UNITS: [(&str, &str); 8] = [
     ("reach_margin", "m"),
 ];
 
+/// What `vamp simulate` says of a run written into `out`: its status, decay
+/// rates, settling time and cost, on one line.
+pub fn summary_line(out: &Path, run: &Run) -> String {
+    let s = &run.summary;
+    format!(
+        "{}: status {}{}, decay rate {} 1/s (energy), {} 1/s (envelope), settling {} s, {} steps in {:.1} ms",
+        out.display(),
+        s.status.name(),
+        s.limit_time.map(|t| format!(" at t = {t:.4} s")).unwrap_or_default(),
+        opt(s.decay_rate_energy),
+        opt(s.decay_rate_envelope),
+        opt(s.settling_time),
+        s.steps,
+        s.wall_time_s * 1e3
+    )
+}
+
 /// A number or "n/a".
 pub fn opt(v: Option<f64>) -> String {
     v.map(|x| format!("{x:.4}")).unwrap_or_else(|| "n/a".into())
+}
+
+/// The modal analysis as `vamp modes --json` prints it: pretty JSON with
+/// the provenance of every JSON output.
+pub fn modes_json(r: &ModalReport) -> Result<String> {
+    let v = crate::provenance::Provenance::now(None).stamp(serde_json::to_value(r)?);
+    Ok(serde_json::to_string_pretty(&v)?)
 }
 
 /// The modal analysis as a readable table.
