@@ -1,5 +1,5 @@
-//! What every study command shares: the worker pool, the progress bar, the
-//! journal in the output folder and the running cost kept in timing.json.
+//! What every study command shares: the worker pool, the progress bar and
+//! the journal in the output folder.
 //! Commands open their journal here and nowhere else.
 
 use anyhow::{bail, Context, Result};
@@ -7,10 +7,8 @@ use indicatif::{ProgressBar, ProgressStyle};
 use std::io::Write;
 use std::path::Path;
 use std::path::PathBuf;
-use vamp::report::files;
 use vamp::study::journal::Entry;
 use vamp::study::progress::Progress;
-use vamp::study::thresholds::Timing;
 use vamp::study::Journal;
 
 /// The options every study command shares.
@@ -148,21 +146,4 @@ impl Progress for Bar {
     fn set_message(&self, message: String) {
         self.0.set_message(message);
     }
-}
-
-/// Add this invocation to `timing.json` in `out` (a fresh run starts it anew).
-pub fn update_timing(out: &Path, resume: bool, wall: f64, simulations: usize) -> Result<Timing> {
-    let path = out.join("timing.json");
-    let before = if resume {
-        std::fs::read_to_string(&path)
-            .ok()
-            .and_then(|t| serde_json::from_str::<Timing>(&t).ok())
-            .unwrap_or_default()
-    } else {
-        Timing::default()
-    };
-    let now = before.add(wall, simulations);
-    files::write_json(&path, &now, None)
-        .with_context(|| format!("cannot write {}", path.display()))?;
-    Ok(now)
 }

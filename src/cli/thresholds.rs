@@ -3,9 +3,10 @@
 //! `vamp calibrate` (search the assumed parameters for a set under which the
 //! paper's thresholds and claims come out).
 
-use super::common::{open_journal, open_named_journal, pool, progress, update_timing, StudyArgs};
+use super::common::{open_journal, open_named_journal, pool, progress, StudyArgs};
 use anyhow::Result;
 use vamp::report;
+use vamp::report::files::update_timing;
 use vamp::study::journal::ShardBy;
 use vamp::study::{calibrate as cal, thresholds as th};
 

@@ -194,3 +194,26 @@ pub fn finish_csv(w: csv::Writer<AtomicFile>) -> Result<()> {
         .map_err(|e| anyhow::anyhow!("{}", e.error()))?
         .commit()
 }
+
+/// Add this invocation to `timing.json` in `out`, the running cost of a
+/// study over every invocation on its folder (a fresh run starts it anew).
+pub fn update_timing(
+    out: &Path,
+    resume: bool,
+    wall: f64,
+    simulations: usize,
+) -> Result<crate::study::thresholds::Timing> {
+    use crate::study::thresholds::Timing;
+    let path = out.join("timing.json");
+    let before = if resume {
+        std::fs::read_to_string(&path)
+            .ok()
+            .and_then(|t| serde_json::from_str::<Timing>(&t).ok())
+            .unwrap_or_default()
+    } else {
+        Timing::default()
+    };
+    let now = before.add(wall, simulations);
+    write_json(&path, &now, None).with_context(|| format!("cannot write {}", path.display()))?;
+    Ok(now)
+}

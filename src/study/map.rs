@@ -200,7 +200,9 @@ mod tests {
             );
         }
         assert_eq!(
-            axes(&v, "mechanism.l2", "mechanism.l2").unwrap_err().to_string(),
+            axes(&v, "mechanism.l2", "mechanism.l2")
+                .unwrap_err()
+                .to_string(),
             "--x and --y are both mechanism.l2: give two different variables"
         );
     }
