@@ -18,7 +18,7 @@ use std::sync::Mutex;
 use vamp::report::files::{write_atomic, OutLock};
 use vamp::study::evaluate::Evaluation;
 use vamp::study::journal::{Journal, Mode, Shard, ShardBy};
-use vamp::study::shards::{self, Plan, SHARDS};
+use vamp::study::shards::{self, Plan, SHARDABLE, SHARDS};
 
 /// What this process does with its study's evaluations.
 #[derive(Debug, Clone, PartialEq)]
@@ -40,9 +40,6 @@ fn role() -> Role {
 fn set_role(r: Role) {
     *ROLE.lock().expect("role lock") = r;
 }
-
-/// Commands whose evaluations can be split into shards, for messages.
-pub(crate) const SHARDABLE: &str = "`vamp sensitivity` (oat, morris, sobol), `vamp map`, `vamp frf`, `vamp optimise` with method nelder-mead (by start), `vamp compare` with [reoptimise] (by variant) and `vamp thresholds` (by mechanism and assumption)";
 
 /// Parse `--shard K/N` and make this process that shard.
 pub fn set_shard(text: &str) -> Result<()> {

@@ -1,12 +1,11 @@
 //! `vamp slurm`: a sharded study as a Slurm job array and a merge job that
 //! depends on it (`afterok`); and the thread count inside a Slurm job.
 
-use super::cluster::SHARDABLE;
 use anyhow::{bail, Context, Result};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use vamp::report::files::write_atomic;
 use vamp::report::slurm::{scripts, JobArray};
-use vamp::study::shards::SHARDS;
+use vamp::study::shards::{kind_of, SHARDS};
 
 /// Options of `vamp slurm`.
 #[derive(Debug, Clone, clap::Args)]
@@ -55,46 +54,6 @@ impl SlurmArgs {
     }
 }
 
-/// The study command that runs a study file: from `--kind`, else from its tables.
-fn kind_of(study: &Path, kind: Option<&str>) -> Result<String> {
-    const KINDS: [&str; 6] = [
-        "sensitivity",
-        "map",
-        "frf",
-        "optimise",
-        "compare",
-        "thresholds",
-    ];
-    if let Some(k) = kind {
-        if !KINDS.contains(&k) {
-            bail!(
-                "--kind = {k:?}: a sharded study is one of {}",
-                KINDS.join(", ")
-            );
-        }
-        return Ok(k.to_string());
-    }
-    let text = std::fs::read_to_string(study)
-        .with_context(|| format!("cannot read study file {}", study.display()))?;
-    let table: toml::Table = text
-        .parse()
-        .with_context(|| format!("in study file {}", study.display()))?;
-    if table.contains_key("sensitivity") {
-        Ok("sensitivity".into())
-    } else if table.contains_key("frf") {
-        Ok("frf".into())
-    } else if table.contains_key("variant") {
-        Ok("compare".into())
-    } else if table.contains_key("sweep") && !table.contains_key("match") {
-        Ok("thresholds".into())
-    } else {
-        bail!(
-            "{}: give --kind map or --kind optimise (the file could be run by either); sharded studies are {SHARDABLE}",
-            study.display()
-        )
-    }
-}
-
 /// `vamp slurm`: write `DIR/job.sbatch` and `DIR/merge.sbatch`, and with
 /// `--submit` submit both, the merge after the array (`afterok`).
 pub fn slurm(args: &SlurmArgs) -> Result<()> {
@@ -107,14 +66,7 @@ pub fn slurm(args: &SlurmArgs) -> Result<()> {
     }
     let kind = kind_of(&a.study, args.kind.as_deref())?;
     // the command line each task runs must parse
-    let mut probe = vec![
-        "vamp".to_string(),
-        kind.clone(),
-        a.study.display().to_string(),
-        "--out".into(),
-        a.out.display().to_string(),
-    ];
-    probe.extend(a.args.iter().cloned());
+    let probe = a.command("vamp", &kind);
     if let Err(e) = <super::Cli as clap::Parser>::try_parse_from(&probe) {
         bail!(
             "the shards' command `{}` does not parse: {e}",

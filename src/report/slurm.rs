@@ -22,6 +22,23 @@ pub struct JobArray {
     pub args: Vec<String>,
 }
 
+impl JobArray {
+    /// The study command every array task runs (before its `--shard`),
+    /// with `program` as the executable: the study file and the folder as
+    /// the user spelt them, then the further options.
+    pub fn command(&self, program: &str, kind: &str) -> Vec<String> {
+        let mut cmd = vec![
+            program.to_string(),
+            kind.to_string(),
+            self.study.display().to_string(),
+            "--out".into(),
+            self.out.display().to_string(),
+        ];
+        cmd.extend(self.args.iter().cloned());
+        cmd
+    }
+}
+
 /// A word as the shell reads it back: bare where that is safe, else quoted.
 pub fn shell_quote(s: &str) -> String {
     if !s.is_empty()
@@ -64,15 +81,11 @@ pub fn scripts(a: &JobArray, kind: &str, exe: &Path, cwd: &Path, out: &Path) -> 
     );
     // the folder as the user spelt it (the task starts in `cwd`), so that
     // the reports quote the command a single process would have run
-    let mut cmd = vec![
-        exe.display().to_string(),
-        kind.to_string(),
-        a.study.display().to_string(),
-        "--out".into(),
-        a.out.display().to_string(),
-    ];
-    cmd.extend(a.args.iter().cloned());
-    let cmd: Vec<String> = cmd.iter().map(|s| shell_quote(s)).collect();
+    let cmd: Vec<String> = a
+        .command(&exe.display().to_string(), kind)
+        .iter()
+        .map(|s| shell_quote(s))
+        .collect();
     let job = format!(
         "#!/bin/bash\n# One shard of `vamp {kind} {}` per array task; vamp merge runs after them.\n{head}{common}set -euo pipefail\ncd {}\nexec {} --shard \"${{SLURM_ARRAY_TASK_ID}}/{}\" --resume --quiet\n",
         a.study.display(),

@@ -1,7 +1,8 @@
 //! Studies split across processes and machines: the plan a sharded study
 //! records in `DIR/shards/plan.json`, the marker a finished shard leaves, the
-//! union of the shard journals that a merge answers from, and the list of
-//! the evaluations no shard holds.
+//! union of the shard journals that a merge answers from, the list of the
+//! evaluations no shard holds, and which study command runs a sharded study
+//! file.
 //!
 //! A shard replays the whole study and simulates only what it owns (see
 //! [`super::journal::Shard`]); ownership depends on a design's key, its
@@ -19,6 +20,50 @@ use std::path::{Path, PathBuf};
 pub const SHARDS: &str = "shards";
 /// The plan of a sharded study: what every shard runs.
 pub const PLAN: &str = "plan.json";
+
+/// The commands whose evaluations can be split into shards, for messages.
+pub const SHARDABLE: &str = "`vamp sensitivity` (oat, morris, sobol), `vamp map`, `vamp frf`, `vamp optimise` with method nelder-mead (by start), `vamp compare` with [reoptimise] (by variant) and `vamp thresholds` (by mechanism and assumption)";
+
+/// The study command that runs a sharded study file: `kind` (as `vamp slurm
+/// --kind` gives it) when given, else read off the file's tables.
+pub fn kind_of(study: &Path, kind: Option<&str>) -> Result<String> {
+    const KINDS: [&str; 6] = [
+        "sensitivity",
+        "map",
+        "frf",
+        "optimise",
+        "compare",
+        "thresholds",
+    ];
+    if let Some(k) = kind {
+        if !KINDS.contains(&k) {
+            bail!(
+                "--kind = {k:?}: a sharded study is one of {}",
+                KINDS.join(", ")
+            );
+        }
+        return Ok(k.to_string());
+    }
+    let text = std::fs::read_to_string(study)
+        .with_context(|| format!("cannot read study file {}", study.display()))?;
+    let table: toml::Table = text
+        .parse()
+        .with_context(|| format!("in study file {}", study.display()))?;
+    if table.contains_key("sensitivity") {
+        Ok("sensitivity".into())
+    } else if table.contains_key("frf") {
+        Ok("frf".into())
+    } else if table.contains_key("variant") {
+        Ok("compare".into())
+    } else if table.contains_key("sweep") && !table.contains_key("match") {
+        Ok("thresholds".into())
+    } else {
+        bail!(
+            "{}: give --kind map or --kind optimise (the file could be run by either); sharded studies are {SHARDABLE}",
+            study.display()
+        )
+    }
+}
 
 /// What every shard of a study runs, recorded in `DIR/shards/plan.json` by
 /// the first shard and checked by the others and by the merge.
@@ -350,6 +395,31 @@ mod tests {
 
     fn words(s: &str) -> Vec<String> {
         s.split_whitespace().map(String::from).collect()
+    }
+
+    #[test]
+    fn a_sharded_study_is_run_by_the_command_its_tables_name() {
+        let dir = std::env::temp_dir().join(format!("vamp-kind-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let kind = |text: &str, given: Option<&str>| {
+            let path = dir.join("study.toml");
+            std::fs::write(&path, text).unwrap();
+            kind_of(&path, given).map_err(|e| e.to_string())
+        };
+        assert_eq!(kind("[sensitivity]\n", None).unwrap(), "sensitivity");
+        assert_eq!(kind("[frf]\n", None).unwrap(), "frf");
+        assert_eq!(kind("[[variant]]\n", None).unwrap(), "compare");
+        assert_eq!(kind("[[sweep]]\n", None).unwrap(), "thresholds");
+        // a calibration has sweeps and a [match]; it is not sharded
+        assert!(kind("[[sweep]]\n[match]\n", None)
+            .unwrap_err()
+            .contains("give --kind map or --kind optimise"));
+        assert_eq!(kind("[study]\n", Some("map")).unwrap(), "map");
+        assert_eq!(
+            kind("[study]\n", Some("paper")).unwrap_err(),
+            "--kind = \"paper\": a sharded study is one of sensitivity, map, frf, optimise, compare, thresholds"
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]
