@@ -18,7 +18,7 @@ use std::sync::Mutex;
 use vamp::report::files::{write_atomic, OutLock};
 use vamp::study::evaluate::Evaluation;
 use vamp::study::journal::{Journal, Mode, Shard, ShardBy};
-use vamp::study::shards::{self, Plan, SHARDABLE, SHARDS};
+use vamp::study::shards::{self, Plan, Variants, SHARDABLE, SHARDS};
 
 /// What this process does with its study's evaluations.
 #[derive(Debug, Clone, PartialEq)]
@@ -99,12 +99,7 @@ pub fn open_sharded(out: &Path, resume: bool, by: ShardBy) -> Result<Journal> {
         }
         Role::Merge(records) => {
             let path = out.join("journal.jsonl");
-            let mut text = String::new();
-            for e in &records {
-                text.push_str(&serde_json::to_string(e)?);
-                text.push('\n');
-            }
-            write_atomic(&path, text)?;
+            write_atomic(&path, shards::journal_text(&records)?)?;
             let j = super::common::registered(Journal::<Evaluation>::open(&path, true)?);
             j.set_mode(Mode::Merge(by));
             Ok(j)
@@ -130,25 +125,6 @@ pub fn evaluated(journal: &Journal, out: &Path) -> Result<bool> {
             }
             journal.set_mode(Mode::Whole);
             Ok(false)
-        }
-    }
-}
-
-/// Which variants of a comparison this process re-optimises.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Variants {
-    /// Every variant, with its reports (one process, or a merge).
-    All { merge: bool },
-    /// Variant `i` where `i mod count = index - 1`; no report.
-    Shard { index: usize, count: usize },
-}
-
-impl Variants {
-    /// Whether variant `i` (0-based, in file order) runs here.
-    pub fn owns(&self, i: usize) -> bool {
-        match *self {
-            Variants::All { .. } => true,
-            Variants::Shard { index, count } => i % count == index - 1,
         }
     }
 }
@@ -196,12 +172,7 @@ pub fn merge(dir: &Path, threads: Option<usize>, quiet: bool) -> Result<Vec<Stri
             plan.cwd.display()
         )
     })?;
-    if plan.study_changed() {
-        bail!(
-            "{} changed since the shards ran: run the shards again (or restore the file)",
-            plan.study_file().unwrap_or("the study file")
-        );
-    }
+    plan.check_study_unchanged()?;
     set_role(Role::Merge(records));
     Ok(plan.merge_command(&dir, threads, quiet))
 }

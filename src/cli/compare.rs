@@ -1,13 +1,13 @@
 //! `vamp compare`: named variants of a design, each optionally re-optimised,
 //! run, analysed and ranked.
 
-use super::cluster::Variants;
 use super::common::{open_journal, open_journal_whole, pool, progress, StudyArgs};
 use anyhow::{Context, Result};
 use std::path::Path;
 use std::time::Instant;
 use vamp::report;
 use vamp::study::compare::{self, ranking, Outcome};
+use vamp::study::shards::Variants;
 use vamp::study::Journal;
 
 /// A variant's journal: a shard's own (the variant belongs to it), or one
@@ -41,11 +41,8 @@ pub fn compare(args: &StudyArgs) -> Result<()> {
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     // a shard re-optimises its share of the variants, each into its own journal
     let share = super::cluster::variants(out, spec.reoptimise.is_some())?;
-    let owned: Vec<bool> = (0..spec.variants.len()).map(|i| share.owns(i)).collect();
-    let mut keep = owned.iter();
-    models.retain(|_| *keep.next().unwrap_or(&false));
-    let mut keep = owned.iter();
-    spec.variants.retain(|_| *keep.next().unwrap_or(&false));
+    share.keep(&mut models);
+    share.keep(&mut spec.variants);
     // every journal is opened before anything runs, so a refusal comes first
     let journals: Vec<Option<Journal>> = spec
         .variants

@@ -108,6 +108,18 @@ impl Plan {
         }
     }
 
+    /// An error when the study file differs from the one the shards ran
+    /// (see [`Plan::study_changed`]).
+    pub fn check_study_unchanged(&self) -> Result<()> {
+        if self.study_changed() {
+            bail!(
+                "{} changed since the shards ran: run the shards again (or restore the file)",
+                self.study_file().unwrap_or("the study file")
+            );
+        }
+        Ok(())
+    }
+
     /// How its evaluations are divided.
     pub fn by(&self) -> ShardBy {
         match self.divide_by.as_str() {
@@ -266,6 +278,45 @@ pub fn union(dir: &Path, plan: &Plan) -> Result<Vec<Evaluation>> {
     Ok(records)
 }
 
+/// Which variants of a comparison this process re-optimises.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Variants {
+    /// Every variant, with its reports (one process, or a merge).
+    All { merge: bool },
+    /// Variant `i` where `i mod count = index - 1`; no report.
+    Shard { index: usize, count: usize },
+}
+
+impl Variants {
+    /// Whether variant `i` (0-based, in file order) runs here.
+    pub fn owns(&self, i: usize) -> bool {
+        match *self {
+            Variants::All { .. } => true,
+            Variants::Shard { index, count } => i % count == index - 1,
+        }
+    }
+
+    /// Keep the items (variants, their models) of the variants that run here.
+    pub fn keep<T>(&self, items: &mut Vec<T>) {
+        let mut i = 0;
+        items.retain(|_| {
+            i += 1;
+            self.owns(i - 1)
+        });
+    }
+}
+
+/// The journal a merge answers from: the union of the shard journals, one
+/// record a line.
+pub fn journal_text(records: &[Evaluation]) -> Result<String> {
+    let mut text = String::new();
+    for e in records {
+        text.push_str(&serde_json::to_string(e)?);
+        text.push('\n');
+    }
+    Ok(text)
+}
+
 /// For a merge: the error that lists the evaluations the replay asked for
 /// and no shard journal holds, by owning shard; `None` when nothing is missing.
 pub fn missing_error(journal: &Journal, out: &Path, by: ShardBy) -> Result<Option<String>> {
@@ -420,6 +471,19 @@ mod tests {
             "--kind = \"paper\": a sharded study is one of sensitivity, map, frf, optimise, compare, thresholds"
         );
         std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn shard_k_of_n_re_optimises_every_nth_variant_from_the_kth() {
+        let mut names = vec!["a", "b", "c", "d", "e"];
+        Variants::Shard { index: 2, count: 2 }.keep(&mut names);
+        assert_eq!(names, ["b", "d"]);
+        let mut names = vec!["a", "b", "c", "d", "e"];
+        Variants::Shard { index: 1, count: 3 }.keep(&mut names);
+        assert_eq!(names, ["a", "d"]);
+        let mut names = vec!["a", "b", "c"];
+        Variants::All { merge: true }.keep(&mut names);
+        assert_eq!(names, ["a", "b", "c"]);
     }
 
     #[test]
