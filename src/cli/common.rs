@@ -123,6 +123,19 @@ pub fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
     Ok(b.build()?)
 }
 
+/// Print a study's summary lines on standard output, then where its
+/// results are.
+pub fn announce<L: std::fmt::Display>(
+    lines: impl IntoIterator<Item = L>,
+    out: &Path,
+) -> Result<()> {
+    for line in lines {
+        crate::outln!("{line}");
+    }
+    crate::outln!("results in {}", out.display());
+    Ok(())
+}
+
 /// A command's progress bar, which the studies see as their [`Progress`].
 pub struct Bar(pub ProgressBar);
 

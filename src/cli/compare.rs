@@ -78,9 +78,8 @@ pub fn compare(args: &StudyArgs) -> Result<()> {
     let order = ranking(&outcomes);
     let threads = pool.current_num_threads();
     let wall = report::compare::write(out, file, &spec, &done, &order, ran, threads, start)?;
-    for line in report::compare::summary(&spec, &done, &order, wall, threads) {
-        crate::outln!("{line}");
-    }
-    crate::outln!("results in {}", out.display());
-    Ok(())
+    super::common::announce(
+        report::compare::summary(&spec, &done, &order, wall, threads),
+        out,
+    )
 }

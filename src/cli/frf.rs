@@ -33,11 +33,10 @@ pub fn frf(args: &StudyArgs) -> Result<()> {
     let wall = start.elapsed().as_secs_f64();
     let threads = pool.current_num_threads();
     vamp::report::frf::write(out, study, &fs, &spec, &points, wall, threads)?;
-    crate::outln!(
+    let line = format!(
         "{}: {} frequencies in {wall:.1} s on {threads} threads",
         spec.study.name,
         points.len(),
     );
-    crate::outln!("results in {}", out.display());
-    Ok(())
+    super::common::announce([line], out)
 }

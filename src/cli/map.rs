@@ -79,13 +79,12 @@ pub fn map(args: &MapArgs) -> Result<()> {
             threads,
         },
     )?;
-    crate::outln!(
+    let line = format!(
         "{}: {} simulated points and {} modal analyses in {wall:.1} s on {} threads",
         spec.study.name,
         n * n,
         m * m,
         threads
     );
-    crate::outln!("results in {}", out.display());
-    Ok(())
+    super::common::announce([line], out)
 }

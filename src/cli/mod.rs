@@ -5,7 +5,6 @@ pub mod cluster;
 pub mod common;
 pub mod compare;
 pub mod frf;
-pub mod front;
 pub mod map;
 pub mod optimise;
 pub mod output;

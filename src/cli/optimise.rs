@@ -1,12 +1,16 @@
 //! `vamp optimise`: run a study's optimiser with a progress bar, then write
-//! the evaluations, the best design and its figures.
+//! the evaluations, the best design and its figures; with
+//! `objective.scores`, the trade-off front by NSGA-II, with the baselines
+//! marked, the hypervolume and the knee design.
 
 use super::common::{open_journal, pool, progress, RunArgs};
 use anyhow::{bail, Result};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use vamp::study::journal::ShardBy;
 use vamp::study::optimise;
 use vamp::study::spec::Method;
+use vamp::study::StudySpec;
+use vamp::Model;
 
 /// Options of `vamp optimise`.
 #[derive(Debug, Clone, clap::Args)]
@@ -43,7 +47,7 @@ pub fn optimise(args: &OptimiseArgs) -> Result<()> {
         eprintln!("{note}");
     }
     if spec.objective.scores.is_some() {
-        return super::front::front(&spec, &base, out, args);
+        return front(&spec, &base, out, args);
     }
     // Nelder-Mead's starts are independent: a shard runs a share of them
     let journal = if spec.optimiser.method == Method::NelderMead {
@@ -61,9 +65,16 @@ pub fn optimise(args: &OptimiseArgs) -> Result<()> {
     let report = pool.install(|| searched.conclude(&pb))?;
     pb.finish_and_clear();
     vamp::report::optimise::write(out, study, &report)?;
-    for line in vamp::report::optimise::summary(&report, out) {
-        crate::outln!("{line}");
-    }
-    crate::outln!("results in {}", out.display());
-    Ok(())
+    super::common::announce(vamp::report::optimise::summary(&report, out), out)
+}
+
+/// Run a multi-objective study.
+fn front(spec: &StudySpec, base: &Model, out: &Path, args: &OptimiseArgs) -> Result<()> {
+    let journal = open_journal(out, args.run.resume)?;
+    let pool = pool(args.run.threads)?;
+    let pb = progress(spec.study.budget, args.run.quiet);
+    let report = pool.install(|| vamp::study::front::run(spec, base, Some(&journal), &pb));
+    pb.finish_and_clear();
+    vamp::report::front::write(out, &report)?;
+    super::common::announce([vamp::report::front::summary(&report)], out)
 }

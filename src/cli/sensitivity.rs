@@ -67,9 +67,5 @@ pub fn sensitivity(args: &SensitivityArgs) -> Result<()> {
     for warning in report::sensitivity::write(out, &mut report, &plan.nominal, &records)? {
         eprintln!("{warning}");
     }
-    for line in report::sensitivity::summary(&report) {
-        crate::outln!("{line}");
-    }
-    crate::outln!("results in {}", out.display());
-    Ok(())
+    super::common::announce(report::sensitivity::summary(&report), out)
 }

@@ -28,11 +28,7 @@ pub fn thresholds(args: &StudyArgs) -> Result<()> {
     }
     report.timing = update_timing(out, args.run.resume, report.wall_time_s, report.simulations)?;
     report::thresholds::write(out, &report)?;
-    for line in report::thresholds::summary(&report) {
-        crate::outln!("{line}");
-    }
-    crate::outln!("results in {}", out.display());
-    Ok(())
+    super::common::announce(report::thresholds::summary(&report), out)
 }
 
 /// Run `vamp calibrate`.
@@ -49,9 +45,5 @@ pub fn calibrate(args: &StudyArgs) -> Result<()> {
     pb.finish_and_clear();
     report.timing = update_timing(out, args.run.resume, report.wall_time_s, report.simulations)?;
     report::calibrate::write(out, &report)?;
-    for line in report::calibrate::summary(&report) {
-        crate::outln!("{line}");
-    }
-    crate::outln!("results in {}", out.display());
-    Ok(())
+    super::common::announce(report::calibrate::summary(&report), out)
 }
