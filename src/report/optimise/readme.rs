@@ -212,7 +212,7 @@ pub fn readme(v: &OptimiseView<'_>) -> String {
         }
         let _ = writeln!(s);
     }
-    let infeasible = v.records.iter().filter(|r| !r.eval.feasible).count();
+    let infeasible = crate::study::evaluate::Failures::of(v.records).infeasible;
     let _ = writeln!(
         s,
         "## Search\n\n{} of {} evaluations were infeasible. The base design scores {} {u} \

@@ -175,9 +175,7 @@ impl<'a> Calibrator<'a> {
                 );
                 let records = ev.records();
                 let sims = crate::study::evaluate::Tally::of(&records).simulations;
-                let timed_out = records
-                    .iter()
-                    .any(|r| r.eval.status == crate::study::evaluate::EvalStatus::Timeout);
+                let timed_out = crate::study::evaluate::Failures::of(&records).timeouts > 0;
                 (t, sims, timed_out)
             })
             .collect();

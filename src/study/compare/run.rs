@@ -5,7 +5,7 @@ use super::outcome::{Outcome, Reoptimised};
 use super::spec::{ComparisonSpec, Variant};
 use crate::config::Model;
 use crate::sim::{modal_analysis, simulate, ModalReport, Run};
-use crate::study::evaluate::{EvalStatus, Tally};
+use crate::study::evaluate::{EvalStatus, Failures, Tally};
 use crate::study::evaluate::{Evaluator, Record};
 use crate::study::progress::Progress;
 use crate::study::{optimise, Journal, StudySpec};
@@ -106,6 +106,7 @@ fn run_variant(
                     .map_err(anyhow::Error::msg)?,
                 None => base.clone(),
             };
+            let failures = Failures::of(&records);
             let r = Reoptimised {
                 values: study
                     .variables
@@ -117,11 +118,8 @@ fn run_variant(
                 objective: best.and_then(|b| b.eval.objective),
                 start_objective: start_eval.and_then(|e| e.objective),
                 evaluations: records.len(),
-                infeasible: records.iter().filter(|r| !r.eval.feasible).count(),
-                timeouts: records
-                    .iter()
-                    .filter(|r| r.eval.status == EvalStatus::Timeout)
-                    .count(),
+                infeasible: failures.infeasible,
+                timeouts: failures.timeouts,
                 reused: Tally::of(&records).reused,
                 stopped,
             };

@@ -26,7 +26,7 @@ mod record;
 
 pub use crate::study::memo::Tally;
 pub use judge::{score_of, summarise};
-pub use record::{EvalStatus, Evaluation, Member, Record};
+pub use record::{EvalStatus, Evaluation, Failures, Member, Record};
 
 use super::journal::Journal;
 use super::memo::Memo;

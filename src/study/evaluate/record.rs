@@ -123,3 +123,74 @@ pub struct Member {
 /// it was answered without simulating (from the journal, or an identical
 /// design requested earlier in this run).
 pub type Record = crate::study::memo::Tagged<Evaluation>;
+
+/// What failed among a study's records: the infeasible designs, and the
+/// evaluations that ran out of the wall-clock limit (not results: a resume
+/// runs them again).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Failures {
+    pub infeasible: usize,
+    pub timeouts: usize,
+}
+
+impl Failures {
+    /// The failures among `records`.
+    pub fn of<'r>(records: impl IntoIterator<Item = &'r Record>) -> Failures {
+        records
+            .into_iter()
+            .fold(Failures::default(), |f, r| Failures {
+                infeasible: f.infeasible + usize::from(!r.eval.feasible),
+                timeouts: f.timeouts + usize::from(r.eval.status == EvalStatus::Timeout),
+            })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn record(status: EvalStatus, feasible: bool) -> Record {
+        let eval = Evaluation {
+            key: String::new(),
+            values: vec![],
+            levels: vec![],
+            status,
+            reason: None,
+            feasible,
+            objective: None,
+            nominal: None,
+            robust: None,
+            objectives: vec![],
+            scores: BTreeMap::new(),
+            limit_time: None,
+            cost: 0.0,
+            simulations: 1,
+            wall_time_s: 0.0,
+        };
+        Record {
+            stream: 0,
+            seq: 0,
+            eval,
+            reused: false,
+        }
+    }
+
+    #[test]
+    fn failures_count_the_infeasible_designs_and_the_timeouts_apart() {
+        let records = [
+            record(EvalStatus::Ok, true),
+            record(EvalStatus::Limit, false),
+            record(EvalStatus::Timeout, false),
+            record(EvalStatus::Ok, false),
+            record(EvalStatus::Timeout, false),
+        ];
+        assert_eq!(
+            Failures::of(&records),
+            Failures {
+                infeasible: 4,
+                timeouts: 2
+            }
+        );
+        assert_eq!(Failures::of(&[]), Failures::default());
+    }
+}

@@ -9,7 +9,7 @@ use super::{best, run_search, Search};
 use crate::config::Model;
 use crate::sim::{simulate, Run};
 use crate::study::baselines::{self, Baseline};
-use crate::study::evaluate::{score_of, EvalStatus, Evaluation, Evaluator, Record, Tally};
+use crate::study::evaluate::{score_of, Evaluation, Evaluator, Failures, Record, Tally};
 use crate::study::mixed::{CombinationSearch, STREAMS};
 use crate::study::progress::Progress;
 use crate::study::spec::{Sense, StudySpec};
@@ -128,11 +128,10 @@ impl<'a> Searched<'a> {
             spec.objective.sense,
             &spec.objective.score,
         );
-        let infeasible = records.iter().filter(|r| !r.eval.feasible).count();
-        let timeouts = records
-            .iter()
-            .filter(|r| r.eval.status == EvalStatus::Timeout)
-            .count();
+        let Failures {
+            infeasible,
+            timeouts,
+        } = Failures::of(&records);
         let Tally {
             reused,
             simulations,
