@@ -8,10 +8,11 @@ mod common;
 use common::{tmp, vamp};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
-use vamp::study::mixed::{search, PointCost};
-use vamp::study::pareto::{self, hypervolume, Nsga2, VectorCost};
+use vamp::study::mixed::search;
+use vamp::study::pareto::{self, hypervolume, Nsga2};
 use vamp::study::space::{Level, Point, Space};
 use vamp::study::spec::{Optimiser, Variable};
+use vamp::study::Problem;
 use vamp::Model;
 
 /// A categorical choice picks one of two quadratic bowls with different
@@ -20,8 +21,11 @@ struct TwoBowls {
     log: Mutex<Vec<(f64, Point)>>,
 }
 
-impl PointCost for TwoBowls {
-    fn cost(&self, _stream: usize, _seq: usize, p: &Point) -> f64 {
+impl Problem for TwoBowls {
+    type Input = Point;
+    type Output = f64;
+
+    fn evaluate(&self, _stream: usize, _seq: usize, p: &Point) -> f64 {
         let x = p.values[1];
         let c = match p.levels[0] {
             Level::Choice(0) => (x - 0.2).powi(2) + 1.0,
@@ -137,8 +141,11 @@ fn conditions_collapse_inactive_variables() {
 /// ZDT1 and ZDT2 (30 variables): f1 = x1, g = 1 + 9 mean(x2..), f2 = g h.
 struct Zdt(u8);
 
-impl VectorCost for Zdt {
-    fn evaluate(&self, _seq: usize, x: &[f64]) -> (Vec<f64>, f64) {
+impl Problem for Zdt {
+    type Input = [f64];
+    type Output = (Vec<f64>, f64);
+
+    fn evaluate(&self, _stream: usize, _seq: usize, x: &[f64]) -> (Vec<f64>, f64) {
         let f1 = x[0];
         let g = 1.0 + 9.0 * x[1..].iter().sum::<f64>() / (x.len() - 1) as f64;
         let h = match self.0 {

@@ -4,8 +4,9 @@
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use vamp::study::optimise::{minimise, UnitCost};
+use vamp::study::optimise::minimise;
 use vamp::study::spec::{Method, Optimiser};
+use vamp::study::Problem;
 
 mod common;
 use common::{tmp, vamp};
@@ -14,8 +15,11 @@ struct Quadratic {
     centre: Vec<f64>,
 }
 
-impl UnitCost for Quadratic {
-    fn cost(&self, _stream: usize, _seq: usize, u: &[f64]) -> f64 {
+impl Problem for Quadratic {
+    type Input = [f64];
+    type Output = f64;
+
+    fn evaluate(&self, _stream: usize, _seq: usize, u: &[f64]) -> f64 {
         u.iter()
             .zip(&self.centre)
             .map(|(a, c)| (a - c) * (a - c))
@@ -24,14 +28,17 @@ impl UnitCost for Quadratic {
 }
 
 /// Records every request so the best point can be read back.
-struct Logged<F: UnitCost> {
+struct Logged<F: Problem<Input = [f64], Output = f64>> {
     f: F,
     log: std::sync::Mutex<Vec<(f64, Vec<f64>)>>,
 }
 
-impl<F: UnitCost> UnitCost for Logged<F> {
-    fn cost(&self, s: usize, q: usize, u: &[f64]) -> f64 {
-        let c = self.f.cost(s, q, u);
+impl<F: Problem<Input = [f64], Output = f64>> Problem for Logged<F> {
+    type Input = [f64];
+    type Output = f64;
+
+    fn evaluate(&self, s: usize, q: usize, u: &[f64]) -> f64 {
+        let c = self.f.evaluate(s, q, u);
         self.log.lock().unwrap().push((c, u.to_vec()));
         c
     }

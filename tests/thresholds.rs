@@ -5,9 +5,8 @@
 
 use std::sync::Mutex;
 use vamp::study::spec::Method;
-use vamp::study::thresholds::{
-    best, distance_to_optimal, plateau, tune, Point, ThresholdObjective, Tuning,
-};
+use vamp::study::thresholds::{best, distance_to_optimal, plateau, tune, Point, Tuning};
+use vamp::study::Problem;
 
 mod common;
 use common::{tmp, vamp};
@@ -71,10 +70,13 @@ struct Synthetic<F: Fn(f64) -> Option<f64> + Sync> {
     log: Mutex<Vec<(usize, usize, f64)>>,
 }
 
-impl<F: Fn(f64) -> Option<f64> + Sync> ThresholdObjective for Synthetic<F> {
-    fn value(&self, stream: usize, seq: usize, t: f64) -> Option<f64> {
-        self.log.lock().unwrap().push((stream, seq, t));
-        (self.f)(t)
+impl<F: Fn(f64) -> Option<f64> + Sync> Problem for Synthetic<F> {
+    type Input = f64;
+    type Output = Option<f64>;
+
+    fn evaluate(&self, stream: usize, seq: usize, t: &f64) -> Option<f64> {
+        self.log.lock().unwrap().push((stream, seq, *t));
+        (self.f)(*t)
     }
 }
 

@@ -5,7 +5,8 @@
 use super::baselines::Baseline;
 use super::evaluate::{Evaluation, Evaluator, Record};
 use super::mixed::relaxed_point;
-use super::pareto::{self, Member, Nsga2, VectorCost};
+use super::pareto::{self, Member, Nsga2};
+use super::problem::Problem;
 use super::progress::Progress;
 use super::spec::{Sense, StudySpec};
 use super::Journal;
@@ -19,11 +20,14 @@ pub struct FrontCost<'a> {
     pub senses: Vec<Sense>,
 }
 
-impl VectorCost for FrontCost<'_> {
-    fn evaluate(&self, seq: usize, unit: &[f64]) -> (Vec<f64>, f64) {
+impl Problem for FrontCost<'_> {
+    type Input = [f64];
+    type Output = (Vec<f64>, f64);
+
+    fn evaluate(&self, stream: usize, seq: usize, unit: &[f64]) -> (Vec<f64>, f64) {
         let e = self
             .ev
-            .evaluate_point(0, seq, &relaxed_point(&self.ev.space, unit));
+            .evaluate_point(stream, seq, &relaxed_point(&self.ev.space, unit));
         minimised(&e, &self.senses)
     }
 }

@@ -17,7 +17,8 @@
 //! thread count.
 
 use super::evaluate::Evaluator;
-use super::optimise::{minimise, UnitCost};
+use super::optimise::minimise;
+use super::problem::Problem;
 use super::space::{Combination, Point, Space};
 use super::spec::{Method, Optimiser};
 use serde::Serialize;
@@ -25,14 +26,16 @@ use serde::Serialize;
 /// Stream numbers reserved for each combination.
 pub const STREAMS: usize = 1024;
 
-/// A cost over the designs of a mixed space, told which stream and request asks.
-pub trait PointCost: Sync {
-    fn cost(&self, stream: usize, seq: usize, point: &Point) -> f64;
-}
+/// A study's cost of a design of its mixed space, as the mixed search
+/// minimises it.
+pub struct PointCost<'a, 'e>(pub &'a Evaluator<'e>);
 
-impl PointCost for Evaluator<'_> {
-    fn cost(&self, stream: usize, seq: usize, point: &Point) -> f64 {
-        self.evaluate_point(stream, seq, point).cost
+impl Problem for PointCost<'_, '_> {
+    type Input = Point;
+    type Output = f64;
+
+    fn evaluate(&self, stream: usize, seq: usize, point: &Point) -> f64 {
+        self.0.evaluate_point(stream, seq, point).cost
     }
 }
 
@@ -61,17 +64,21 @@ pub struct MixedSearch {
     pub combinations: Vec<CombinationSearch>,
 }
 
+/// One combination's numeric subspace, at unit coordinates.
 struct Sub<'a> {
     space: &'a Space,
-    cost: &'a dyn PointCost,
+    cost: &'a dyn Problem<Input = Point, Output = f64>,
     combo: &'a Combination,
     first_stream: usize,
 }
 
-impl UnitCost for Sub<'_> {
-    fn cost(&self, stream: usize, seq: usize, unit: &[f64]) -> f64 {
+impl Problem for Sub<'_> {
+    type Input = [f64];
+    type Output = f64;
+
+    fn evaluate(&self, stream: usize, seq: usize, unit: &[f64]) -> f64 {
         let p = self.space.point(self.combo, unit);
-        self.cost.cost(self.first_stream + stream, seq, &p)
+        self.cost.evaluate(self.first_stream + stream, seq, &p)
     }
 }
 
@@ -79,7 +86,7 @@ impl UnitCost for Sub<'_> {
 /// picks its option by interval).
 struct Relaxed<'a> {
     space: &'a Space,
-    cost: &'a dyn PointCost,
+    cost: &'a dyn Problem<Input = Point, Output = f64>,
 }
 
 /// The design of the relaxed encoding at `unit` (one coordinate per
@@ -104,10 +111,13 @@ pub fn relaxed_point(space: &Space, unit: &[f64]) -> Point {
     space.point(&combo, &sub)
 }
 
-impl UnitCost for Relaxed<'_> {
-    fn cost(&self, stream: usize, seq: usize, unit: &[f64]) -> f64 {
+impl Problem for Relaxed<'_> {
+    type Input = [f64];
+    type Output = f64;
+
+    fn evaluate(&self, stream: usize, seq: usize, unit: &[f64]) -> f64 {
         self.cost
-            .cost(stream, seq, &relaxed_point(self.space, unit))
+            .evaluate(stream, seq, &relaxed_point(self.space, unit))
     }
 }
 
@@ -130,7 +140,7 @@ pub fn shares(dims: &[usize], budget: usize) -> Vec<usize> {
 /// `budget` evaluations, seeded by `seed`.
 pub fn search(
     space: &Space,
-    cost: &dyn PointCost,
+    cost: &dyn Problem<Input = Point, Output = f64>,
     op: &Optimiser,
     budget: usize,
     seed: u64,
@@ -162,7 +172,7 @@ pub fn search(
         let first_stream = c * STREAMS;
         let d = dims[c];
         let stopped = if d == 0 {
-            cost.cost(first_stream, 0, &space.point(combo, &[]));
+            cost.evaluate(first_stream, 0, &space.point(combo, &[]));
             vec!["one design: no numeric variable".to_string()]
         } else {
             let sub = Sub {

@@ -3,7 +3,9 @@
 //! ([`spec`]); designs are evaluated in parallel with a robust ensemble and
 //! an append-only journal ([`evaluate`], [`journal`]); optimisers search the
 //! variables ([`optimise`]); sensitivity methods rank them around a design
-//! and over the box ([`sensitivity`]).
+//! and over the box ([`sensitivity`]). Every method asks for its
+//! evaluations through one [`Problem`] trait, bounded on the input and
+//! output it needs ([`problem`]).
 
 pub mod baselines;
 pub mod best;
@@ -19,6 +21,7 @@ pub mod mixed;
 pub mod optimise;
 pub mod paper;
 pub mod pareto;
+pub mod problem;
 pub mod progress;
 pub mod score;
 pub mod sensitivity;
@@ -29,4 +32,5 @@ pub mod thresholds;
 
 pub use evaluate::{Evaluation, Evaluator, Record};
 pub use journal::Journal;
+pub use problem::Problem;
 pub use spec::{load, StudySpec};

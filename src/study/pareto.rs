@@ -11,15 +11,10 @@
 //! population order, so the result does not depend on the thread count.
 //! Categorical variables use the relaxed encoding of [`super::mixed`].
 
+use super::problem::Problem;
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use rayon::prelude::*;
-
-/// What NSGA-II asks of a design at unit coordinates: the objectives (to
-/// minimise) and the constraint violation (0 when feasible).
-pub trait VectorCost: Sync {
-    fn evaluate(&self, seq: usize, unit: &[f64]) -> (Vec<f64>, f64);
-}
 
 /// One evaluated member.
 #[derive(Debug, Clone)]
@@ -175,8 +170,14 @@ fn rank_and_crowd(pop: &[Member]) -> (Vec<usize>, Vec<f64>) {
     (rank, crowd)
 }
 
-/// Run NSGA-II over `[0, 1]^d`. Returns every member evaluated, in request order.
-pub fn run(cost: &dyn VectorCost, d: usize, s: &Nsga2) -> Vec<Member> {
+/// Run NSGA-II over `[0, 1]^d`, asking `cost` for a design's objectives (to
+/// minimise) and its constraint violation (0 when feasible), every request
+/// on stream 0. Returns every member evaluated, in request order.
+pub fn run(
+    cost: &dyn Problem<Input = [f64], Output = (Vec<f64>, f64)>,
+    d: usize,
+    s: &Nsga2,
+) -> Vec<Member> {
     let n = s.population.max(4) & !1;
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(s.seed);
     let mut all: Vec<Member> = Vec::new();
@@ -184,7 +185,7 @@ pub fn run(cost: &dyn VectorCost, d: usize, s: &Nsga2) -> Vec<Member> {
         xs.into_par_iter()
             .enumerate()
             .map(|(i, unit)| {
-                let (objectives, violation) = cost.evaluate(first + i, &unit);
+                let (objectives, violation) = cost.evaluate(0, first + i, &unit);
                 Member {
                     unit,
                     objectives,

@@ -11,8 +11,8 @@ use crate::sim::{modal_analysis, simulate};
 use crate::study::evaluate::Evaluator;
 use crate::study::journal::{hash, Journal};
 use crate::study::memo::Memo;
-use crate::study::optimise::UnitCost;
 use crate::study::paper::{self, CaseOutcome};
+use crate::study::problem::Problem;
 use crate::study::spec::StudySpec;
 use crate::study::thresholds::{
     distance_to_optimal, inner_spec, tune, Pick, Picked, Point, THRESHOLD_KEY,
@@ -303,20 +303,25 @@ impl<'a> Calibrator<'a> {
             ev: &ev,
             pick: Pick::Nominal,
         };
-        use crate::study::thresholds::ThresholdObjective;
         Ok(thresholds
             .par_iter()
             .enumerate()
             .map(|(k, &t)| Point {
                 threshold: t,
-                value: obj.value(stream, k, t),
+                value: obj.evaluate(stream, k, &t),
             })
             .collect())
     }
 }
 
-impl UnitCost for Calibrator<'_> {
-    fn cost(&self, stream: usize, seq: usize, unit: &[f64]) -> f64 {
-        self.evaluate(stream, seq, unit).cost
+/// The calibration as its outer optimiser minimises it: the mismatch of a
+/// set of assumptions at unit coordinates.
+impl Problem for Calibrator<'_> {
+    type Input = [f64];
+    type Output = f64;
+
+    fn evaluate(&self, stream: usize, seq: usize, unit: &[f64]) -> f64 {
+        // the calibrator's own evaluation (inherent), journaled and logged
+        Calibrator::evaluate(self, stream, seq, unit).cost
     }
 }

@@ -18,7 +18,8 @@ mod driver;
 pub use driver::{search, CombinationBest, OptimiseReport, Searched};
 
 use super::evaluate::{Evaluator, Record};
-use super::mixed::MixedSearch;
+use super::mixed::{MixedSearch, PointCost};
+use super::problem::Problem;
 use super::spec::{Method, Optimiser, StudySpec};
 use crate::config::Model;
 use argmin::core::{CostFunction, Error, Executor, SendAlias, SyncAlias};
@@ -36,21 +37,22 @@ use std::sync::Mutex;
 #[error("evaluation budget spent")]
 struct BudgetSpent;
 
-/// What an optimiser minimises: a cost over the unit cube, told which
-/// stream and request number asks (so results can be ordered and journaled).
-pub trait UnitCost: Sync {
-    fn cost(&self, stream: usize, seq: usize, unit: &[f64]) -> f64;
-}
+/// A study's cost at unit coordinates of its plain space, as the
+/// optimisers minimise it.
+struct UnitCost<'a, 'e>(&'a Evaluator<'e>);
 
-impl UnitCost for Evaluator<'_> {
-    fn cost(&self, stream: usize, seq: usize, unit: &[f64]) -> f64 {
-        self.evaluate(stream, seq, unit).cost
+impl Problem for UnitCost<'_, '_> {
+    type Input = [f64];
+    type Output = f64;
+
+    fn evaluate(&self, stream: usize, seq: usize, unit: &[f64]) -> f64 {
+        self.0.evaluate(stream, seq, unit).cost
     }
 }
 
 /// One optimiser stream's view of the study: a cost over unit coordinates.
 struct Stream<'e> {
-    ev: &'e dyn UnitCost,
+    ev: &'e dyn Problem<Input = [f64], Output = f64>,
     id: usize,
     next: Mutex<usize>,
     budget: usize,
@@ -80,7 +82,7 @@ impl Stream<'_> {
                 c
             })
             .collect();
-        self.ev.cost(self.id, seq, &unit) + outside
+        self.ev.evaluate(self.id, seq, &unit) + outside
     }
 }
 
@@ -154,7 +156,7 @@ pub fn run_search(ev: &Evaluator<'_>) -> Search {
     if ev.space.is_plain() {
         Search {
             stopped: minimise(
-                ev,
+                &UnitCost(ev),
                 spec.variables.len(),
                 &spec.optimiser,
                 spec.study.budget,
@@ -165,7 +167,7 @@ pub fn run_search(ev: &Evaluator<'_>) -> Search {
     } else {
         let m = super::mixed::search(
             &ev.space,
-            ev,
+            &PointCost(ev),
             &spec.optimiser,
             spec.study.budget,
             spec.study.seed,
@@ -177,10 +179,10 @@ pub fn run_search(ev: &Evaluator<'_>) -> Search {
     }
 }
 
-/// Minimise `cost` over `[0, 1]^d` with the method `op`, at most `budget`
-/// evaluations, seeded by `seed`. Returns why each stream stopped.
+/// Minimise `ev`'s cost over `[0, 1]^d` with the method `op`, at most
+/// `budget` evaluations, seeded by `seed`. Returns why each stream stopped.
 pub fn minimise(
-    ev: &dyn UnitCost,
+    ev: &dyn Problem<Input = [f64], Output = f64>,
     d: usize,
     op: &Optimiser,
     budget: usize,

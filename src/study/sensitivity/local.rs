@@ -360,7 +360,7 @@ fn locate(
         let mut unit = base_unit.to_vec();
         unit[i] = m;
         match r
-            .eval(stream, seq, &unit)
+            .evaluate(stream, seq, &unit)
             .get(o)
             .copied()
             .flatten()

@@ -38,6 +38,7 @@ pub mod report;
 pub mod run;
 pub mod sobol;
 
+use super::problem::Problem;
 use super::spec::{StudySpec, Variable, SCORES};
 use crate::config::{bad, ConfigError};
 use rayon::prelude::*;
@@ -169,13 +170,12 @@ impl SensitivitySettings {
     }
 }
 
-/// What a sensitivity method samples: at unit coordinates, one value per
-/// output, `None` where the evaluation failed or the output is undefined.
-pub trait Response: Sync {
+/// What a sensitivity method samples: a [`Problem`] that gives, at unit
+/// coordinates, one value per output, `None` where the evaluation failed
+/// or the output is undefined.
+pub trait Response: Problem<Input = [f64], Output = Vec<Option<f64>>> {
     /// Number of outputs of every evaluation.
     fn outputs(&self) -> usize;
-    /// Evaluate at `unit`, tagged with its stream and sequence number.
-    fn eval(&self, stream: usize, seq: usize, unit: &[f64]) -> Vec<Option<f64>>;
     /// `n` more evaluations are coming (for a progress display); every
     /// method announces its evaluations before it asks for them.
     fn announce(&self, _n: usize) {}
@@ -184,12 +184,18 @@ pub trait Response: Sync {
 /// A scalar function of the unit coordinates as a one-output [`Response`].
 pub struct Scalar<F>(pub F);
 
+impl<F: Fn(&[f64]) -> Option<f64> + Sync> Problem for Scalar<F> {
+    type Input = [f64];
+    type Output = Vec<Option<f64>>;
+
+    fn evaluate(&self, _stream: usize, _seq: usize, unit: &[f64]) -> Vec<Option<f64>> {
+        vec![(self.0)(unit)]
+    }
+}
+
 impl<F: Fn(&[f64]) -> Option<f64> + Sync> Response for Scalar<F> {
     fn outputs(&self) -> usize {
         1
-    }
-    fn eval(&self, _stream: usize, _seq: usize, unit: &[f64]) -> Vec<Option<f64>> {
-        vec![(self.0)(unit)]
     }
 }
 
@@ -208,7 +214,7 @@ pub fn evaluate(r: &dyn Response, jobs: &[Job]) -> Vec<Vec<Option<f64>>> {
     r.announce(jobs.len());
     jobs.par_iter()
         .map(|j| {
-            let mut v = r.eval(j.stream, j.seq, &j.unit);
+            let mut v = r.evaluate(j.stream, j.seq, &j.unit);
             v.resize(n, None);
             v.into_iter().map(|x| x.filter(|x| x.is_finite())).collect()
         })

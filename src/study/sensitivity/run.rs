@@ -7,6 +7,7 @@ use super::{local, morris, oat, sobol, Method, Response, SensitivitySettings};
 use crate::config::Model;
 use crate::study::best::read_best;
 use crate::study::evaluate::{Evaluation, Evaluator, Record};
+use crate::study::problem::Problem;
 use crate::study::progress::Progress;
 use crate::study::spec::{Robust, StudySpec, SCORES};
 use crate::study::Journal;
@@ -23,14 +24,19 @@ struct StudyResponse<'a, 'e> {
     progress: &'a dyn Progress,
 }
 
+impl Problem for StudyResponse<'_, '_> {
+    type Input = [f64];
+    type Output = Vec<Option<f64>>;
+
+    fn evaluate(&self, stream: usize, seq: usize, unit: &[f64]) -> Vec<Option<f64>> {
+        let e = self.ev.evaluate(stream, seq, unit);
+        ok_scores(&e, self.scores)
+    }
+}
+
 impl Response for StudyResponse<'_, '_> {
     fn outputs(&self) -> usize {
         self.scores.len()
-    }
-
-    fn eval(&self, stream: usize, seq: usize, unit: &[f64]) -> Vec<Option<f64>> {
-        let e = self.ev.evaluate(stream, seq, unit);
-        ok_scores(&e, self.scores)
     }
 
     fn announce(&self, n: usize) {

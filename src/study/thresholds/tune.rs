@@ -4,18 +4,12 @@
 
 use super::spec::{Tuning, INFEASIBLE_COST};
 use crate::study::evaluate::Evaluator;
-use crate::study::optimise::{self, UnitCost};
+use crate::study::optimise;
+use crate::study::problem::Problem;
 use crate::study::spec::Optimiser;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::sync::Mutex;
-
-/// A maximised objective of the threshold, told which stream and request
-/// number asks (so evaluations are ordered and journaled).
-pub trait ThresholdObjective: Sync {
-    /// The value at `threshold`; `None` when the threshold is infeasible.
-    fn value(&self, stream: usize, seq: usize, threshold: f64) -> Option<f64>;
-}
 
 /// Which value of an [`Evaluator`]'s evaluation is tuned.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -28,16 +22,21 @@ pub enum Pick {
     Robust,
 }
 
-/// An [`Evaluator`] over `controller.threshold` seen as a [`ThresholdObjective`].
+/// An [`Evaluator`] over `controller.threshold` seen as the objective
+/// [`tune`] maximises: the picked value at a threshold, `None` where
+/// the threshold is infeasible.
 pub struct Picked<'e, 'a> {
     pub ev: &'e Evaluator<'a>,
     pub pick: Pick,
 }
 
-impl ThresholdObjective for Picked<'_, '_> {
-    fn value(&self, stream: usize, seq: usize, threshold: f64) -> Option<f64> {
+impl Problem for Picked<'_, '_> {
+    type Input = f64;
+    type Output = Option<f64>;
+
+    fn evaluate(&self, stream: usize, seq: usize, threshold: &f64) -> Option<f64> {
         let v = &self.ev.spec.variables[0];
-        let e = self.ev.evaluate(stream, seq, &[v.unit(threshold)]);
+        let e = self.ev.evaluate(stream, seq, &[v.unit(*threshold)]);
         match self.pick {
             Pick::Nominal => e.status.is_ok().then_some(e.nominal).flatten(),
             Pick::Robust => e.feasible.then_some(e.robust).flatten(),
@@ -199,17 +198,20 @@ impl Tuned {
 /// The bracketing search's view of the objective: unit coordinate `u` in
 /// `[0, 1]` is threshold `lo + u (hi - lo)`.
 struct Bracketed<'o> {
-    obj: &'o dyn ThresholdObjective,
+    obj: &'o dyn Problem<Input = f64, Output = Option<f64>>,
     lo: f64,
     hi: f64,
     stream: usize,
     log: Mutex<Vec<(usize, Point)>>,
 }
 
-impl UnitCost for Bracketed<'_> {
-    fn cost(&self, _stream: usize, seq: usize, unit: &[f64]) -> f64 {
+impl Problem for Bracketed<'_> {
+    type Input = [f64];
+    type Output = f64;
+
+    fn evaluate(&self, _stream: usize, seq: usize, unit: &[f64]) -> f64 {
         let t = self.lo + unit[0].clamp(0.0, 1.0) * (self.hi - self.lo);
-        let value = self.obj.value(self.stream, seq, t);
+        let value = self.obj.evaluate(self.stream, seq, &t);
         self.log.lock().expect("log lock").push((
             seq,
             Point {
@@ -227,7 +229,7 @@ impl UnitCost for Bracketed<'_> {
 /// Tune the threshold (see the module docs): the coarse sweep and `extra`
 /// thresholds on stream `stream`, the bracketing search on `stream + 1`.
 pub fn tune(
-    obj: &dyn ThresholdObjective,
+    obj: &dyn Problem<Input = f64, Output = Option<f64>>,
     s: &Tuning,
     extra: &[f64],
     seed: u64,
@@ -238,7 +240,7 @@ pub fn tune(
     let values: Vec<Option<f64>> = xs
         .par_iter()
         .enumerate()
-        .map(|(k, &t)| obj.value(stream, k, t))
+        .map(|(k, t)| obj.evaluate(stream, k, t))
         .collect();
     let mut samples: Vec<Point> = xs
         .iter()
