@@ -130,3 +130,101 @@ pub fn modal_disagreements(outcomes: &[Outcome]) -> Vec<(usize, usize)> {
     }
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::Status;
+
+    /// A variant that ended `status` with decay rate `rate` and, with
+    /// `mode`, a first mode whose `zeta omega` is `mode`.
+    fn outcome(status: EvalStatus, rate: Option<f64>, mode: Option<f64>) -> Outcome {
+        let summary = Summary {
+            status: Status::Ok,
+            limit_time: None,
+            reason: None,
+            decay_rate_energy: rate,
+            decay_rate_envelope: rate,
+            settling_time: None,
+            min_reach_margin: 0.001,
+            final_l2: 0.2,
+            energy_audit_residual: 0.0,
+            initial_energy_j: 1.0,
+            structural_loss_j: 0.0,
+            joule_loss_j: 0.0,
+            actuator_work_j: 0.0,
+            friction_loss_j: 0.0,
+            excitation_work_j: 0.0,
+            peak_current_a: 0.0,
+            rms_current_a: 0.0,
+            peak_generator_power_w: 0.0,
+            peak_joint_speed_rad_s: 0.0,
+            peak_actuator_power_w: 0.0,
+            steady_amplitude_m: 0.0,
+            steady_current_a: 0.0,
+            l2_travel_m: 0.0,
+            ramp_starts: Vec::new(),
+            fit_window_end: 1.0,
+            envelope_peaks: 0,
+            steps: 0,
+            rejected_steps: 0,
+            rhs_evaluations: 0,
+            end_time: 1.0,
+            solver_tolerance: 1e-6,
+            wall_time_s: 0.0,
+        };
+        // zeta * 2 pi f = mode with f = 1 Hz
+        let first_mode = mode.map(|r| DampedMode {
+            freq_hz: 1.0,
+            damped_freq_hz: 1.0,
+            damping_ratio: r / (2.0 * std::f64::consts::PI),
+        });
+        Outcome {
+            name: String::new(),
+            about: String::new(),
+            status,
+            reason: None,
+            summary: Some(summary),
+            first_mode,
+            modal_error: None,
+            generator_ratio: None,
+            reoptimised: None,
+        }
+    }
+
+    #[test]
+    fn variants_rank_by_decay_rate_ties_in_file_order_then_the_unranked_in_file_order() {
+        let ok = EvalStatus::Ok;
+        let outcomes = [
+            outcome(ok, Some(0.5), None),
+            // a run that hit the limit is not ranked, whatever its rate
+            outcome(EvalStatus::Limit, Some(2.0), None),
+            outcome(ok, Some(1.0), None),
+            outcome(ok, None, None),
+            outcome(ok, Some(0.5), None),
+            outcome(ok, Some(1.0), None),
+            outcome(EvalStatus::Invalid, None, None),
+        ];
+        assert_eq!(ranking(&outcomes), [2, 5, 0, 4, 1, 3, 6]);
+        assert!(ranking(&[]).is_empty());
+    }
+
+    #[test]
+    fn the_modal_ranking_and_its_disagreements_with_the_simulated_one() {
+        let ok = EvalStatus::Ok;
+        let outcomes = [
+            outcome(ok, Some(1.0), Some(0.4)),
+            outcome(ok, Some(3.0), Some(0.3)),
+            // no first mode: not in the modal ranking
+            outcome(ok, Some(2.0), None),
+            outcome(ok, Some(0.5), Some(0.5)),
+            // not ranked by the simulation: not in the modal ranking either
+            outcome(EvalStatus::Diverged, None, Some(9.0)),
+        ];
+        assert!((outcomes[0].modal_decay_rate().unwrap() - 0.4).abs() < 1e-12);
+        assert_eq!(modal_ranking(&outcomes), [3, 0, 1]);
+        // by simulation 1 > 0 > 3; the modal prediction puts 3 above both
+        // and 0 above 1
+        assert_eq!(modal_disagreements(&outcomes), [(1, 0), (1, 3), (0, 3)]);
+    }
+}
