@@ -169,6 +169,66 @@ mod tests {
         }
     }
 
+    /// A case of `mechanism` and `circuit` with decay rate `rate` and no series.
+    fn case(mechanism: Mechanism, circuit: paper::Circuit, rate: Option<f64>) -> CaseOutcome {
+        CaseOutcome {
+            name: String::new(),
+            about: String::new(),
+            mechanism,
+            circuit,
+            series: crate::sim::TimeSeries::default(),
+            scores: paper::CaseScores {
+                decay_rate_energy: rate,
+                ..paper::CaseScores::default()
+            },
+            phi1_rest: Vec::new(),
+            first_mode: None,
+        }
+    }
+
+    /// The three inertia-free cases with decay rates open, resistor, control,
+    /// beside inertial ones that decay in the wrong order.
+    fn cases(open: f64, resistor: f64, control: f64) -> Vec<CaseOutcome> {
+        use paper::Circuit::*;
+        let (free, inertial) = (Mechanism::InertiaFree, Mechanism::Inertial);
+        vec![
+            case(free, Open, Some(open)),
+            case(free, Resistor, Some(resistor)),
+            case(free, Control, Some(control)),
+            case(inertial, Open, Some(9.0)),
+            case(inertial, Resistor, Some(1.0)),
+            case(inertial, Control, Some(0.1)),
+        ]
+    }
+
+    #[test]
+    fn the_decay_order_falls_short_by_each_wrong_step_relative_to_the_resistor_rate() {
+        let id = ClaimId::DecayOrder(Mechanism::InertiaFree).as_str();
+        let close = |x: f64, y: f64| (x - y).abs() < 1e-12;
+        assert_eq!(shortfall(id, &cases(0.1, 0.2, 0.3)), 0.0);
+        assert!(close(shortfall(id, &cases(0.25, 0.2, 0.4)), 0.25));
+        assert!(close(shortfall(id, &cases(0.3, 0.2, 0.1)), 1.0));
+        // the inertial cases decay open > resistor > control: (9 - 1) + (1 - 0.1)
+        let inertial = ClaimId::DecayOrder(Mechanism::Inertial).as_str();
+        assert!(close(shortfall(inertial, &cases(0.1, 0.2, 0.3)), 8.9));
+        // a case without a decay rate, or missing: the whole claim falls short
+        let mut c = cases(0.1, 0.2, 0.3);
+        c[2].scores.decay_rate_energy = None;
+        assert_eq!(shortfall(id, &c), 1.0);
+        assert_eq!(shortfall(id, &c[..2]), 1.0);
+    }
+
+    #[test]
+    fn a_case_without_a_measurable_swing_falls_short_of_the_symmetry_claims_by_one() {
+        let c = cases(0.1, 0.2, 0.3);
+        for id in [ClaimId::Joint1NonSymmetric, ClaimId::InertialBeamNonSymmetric] {
+            assert_eq!(shortfall(id.as_str(), &c), 6.0, "{id:?}");
+        }
+        // a claim without a shortfall measure, and an unknown id
+        assert_eq!(shortfall(ClaimId::InertialLowersFrequency.as_str(), &c), 1.0);
+        assert_eq!(shortfall("no-such-claim", &c), 1.0);
+    }
+
     #[test]
     fn the_outer_cost_weighs_distances_by_the_tolerance_and_shortfalls_by_the_claim_weight() {
         let m = Matching {
