@@ -132,3 +132,35 @@ pub fn modes_table(r: &ModalReport) -> String {
     );
     s
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::Status;
+
+    #[test]
+    fn the_simulate_line_names_the_folder_the_status_the_rates_and_the_cost() {
+        let mut run = crate::sim::simulate(&Model::default()).unwrap();
+        let s = &mut run.summary;
+        (s.status, s.limit_time) = (Status::Limit, Some(1.5));
+        (s.decay_rate_energy, s.decay_rate_envelope) = (Some(0.123456), None);
+        s.settling_time = Some(2.0);
+        (s.steps, s.wall_time_s) = (1234, 0.0125);
+        assert_eq!(
+            summary_line(Path::new("out/x"), &run),
+            "out/x: status limit at t = 1.5000 s, decay rate 0.1235 1/s (energy), n/a 1/s (envelope), settling 2.0000 s, 1234 steps in 12.5 ms"
+        );
+        run.summary.status = Status::Ok;
+        run.summary.limit_time = None;
+        assert!(summary_line(Path::new("d"), &run).starts_with("d: status ok, decay rate 0.1235"));
+    }
+
+    #[test]
+    fn the_modes_json_carries_the_provenance_beside_the_analysis() {
+        let rep = crate::sim::modal_analysis(&Model::default()).unwrap();
+        let v: serde_json::Value = serde_json::from_str(&modes_json(&rep).unwrap()).unwrap();
+        assert!(v["schema_version"].is_number() || v["schema_version"].is_string());
+        assert!(v["fingerprint"].is_string());
+        assert_eq!(v["damped"], serde_json::to_value(&rep).unwrap()["damped"]);
+    }
+}

@@ -221,11 +221,17 @@ mod tests {
     #[test]
     fn a_case_without_a_measurable_swing_falls_short_of_the_symmetry_claims_by_one() {
         let c = cases(0.1, 0.2, 0.3);
-        for id in [ClaimId::Joint1NonSymmetric, ClaimId::InertialBeamNonSymmetric] {
+        for id in [
+            ClaimId::Joint1NonSymmetric,
+            ClaimId::InertialBeamNonSymmetric,
+        ] {
             assert_eq!(shortfall(id.as_str(), &c), 6.0, "{id:?}");
         }
         // a claim without a shortfall measure, and an unknown id
-        assert_eq!(shortfall(ClaimId::InertialLowersFrequency.as_str(), &c), 1.0);
+        assert_eq!(
+            shortfall(ClaimId::InertialLowersFrequency.as_str(), &c),
+            1.0
+        );
         assert_eq!(shortfall("no-such-claim", &c), 1.0);
     }
 
