@@ -17,7 +17,7 @@
 //! | [`super::optimise::minimise`] | unit coordinates `[f64]` | cost `f64`, minimised |
 //! | [`super::mixed::search`] | a design [`super::space::Point`] | cost `f64`, minimised |
 //! | [`super::pareto::run`] (stream 0) | unit coordinates `[f64]` | objectives (minimised) and violation `(Vec<f64>, f64)` |
-//! | [`super::thresholds::tune`] | a threshold `f64`, rad | `Option<f64>`, maximised; `None` where infeasible |
+//! | [`super::thresholds::tune()`] | a threshold `f64`, rad | `Option<f64>`, maximised; `None` where infeasible |
 //! | [`super::sensitivity::Response`] | unit coordinates `[f64]` | `Vec<Option<f64>>`, one per output; `None` where undefined |
 //!
 //! The study's [`super::Evaluator`] is seen through a small view for each
