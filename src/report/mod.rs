@@ -1,7 +1,9 @@
-//! Figures for people: reusable line plots written as PNG and SVG
-//! ([`plot`]), the beam's deflected shape ([`shape`]) and the figures of the
-//! paper reproduction ([`paper_figures`]) and of the sensitivity methods
-//! ([`sensitivity`]).
+//! Everything a study leaves for people, over its typed report: one writer
+//! per study kind (the files of [`optimise`], [`front`], [`map`], [`frf`],
+//! [`sensitivity`], [`thresholds`], [`calibrate`], [`compare`], [`paper`];
+//! the Slurm scripts of a sharded study, [`slurm`]), one run's files
+//! ([`run`]), the result files a crash cannot tear ([`files`]), the number
+//! formats ([`mod@format`]) and the figures ([`plot`], [`heatmap`], [`shape`]).
 
 pub mod calibrate;
 pub mod compare;
