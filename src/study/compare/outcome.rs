@@ -134,45 +134,19 @@ pub fn modal_disagreements(outcomes: &[Outcome]) -> Vec<(usize, usize)> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sim::Status;
+    use crate::config::Model;
+    use crate::sim::simulate;
 
     /// A variant that ended `status` with decay rate `rate` and, with
     /// `mode`, a first mode whose `zeta omega` is `mode`.
     fn outcome(status: EvalStatus, rate: Option<f64>, mode: Option<f64>) -> Outcome {
-        let summary = Summary {
-            status: Status::Ok,
-            limit_time: None,
-            reason: None,
-            decay_rate_energy: rate,
-            decay_rate_envelope: rate,
-            settling_time: None,
-            min_reach_margin: 0.001,
-            final_l2: 0.2,
-            energy_audit_residual: 0.0,
-            initial_energy_j: 1.0,
-            structural_loss_j: 0.0,
-            joule_loss_j: 0.0,
-            actuator_work_j: 0.0,
-            friction_loss_j: 0.0,
-            excitation_work_j: 0.0,
-            peak_current_a: 0.0,
-            rms_current_a: 0.0,
-            peak_generator_power_w: 0.0,
-            peak_joint_speed_rad_s: 0.0,
-            peak_actuator_power_w: 0.0,
-            steady_amplitude_m: 0.0,
-            steady_current_a: 0.0,
-            l2_travel_m: 0.0,
-            ramp_starts: Vec::new(),
-            fit_window_end: 1.0,
-            envelope_peaks: 0,
-            steps: 0,
-            rejected_steps: 0,
-            rhs_evaluations: 0,
-            end_time: 1.0,
-            solver_tolerance: 1e-6,
-            wall_time_s: 0.0,
-        };
+        // a real run's summary (so that it has every field), its rates replaced
+        static RUN: std::sync::OnceLock<Summary> = std::sync::OnceLock::new();
+        let mut summary = RUN
+            .get_or_init(|| simulate(&Model::default()).unwrap().summary)
+            .clone();
+        summary.decay_rate_energy = rate;
+        summary.decay_rate_envelope = rate;
         // zeta * 2 pi f = mode with f = 1 Hz
         let first_mode = mode.map(|r| DampedMode {
             freq_hz: 1.0,
