@@ -3,9 +3,10 @@
 //! `vamp calibrate` (search the assumed parameters for a set under which the
 //! paper's thresholds and claims come out).
 
-use super::common::{open_journal, open_named_journal, pool, progress, update_timing, StudyArgs};
+use super::common::{open_journal, open_named_journal, pool, progress, StudyArgs};
 use anyhow::Result;
 use vamp::report;
+use vamp::report::files::update_timing;
 use vamp::study::journal::ShardBy;
 use vamp::study::{calibrate as cal, thresholds as th};
 
@@ -27,11 +28,7 @@ pub fn thresholds(args: &StudyArgs) -> Result<()> {
     }
     report.timing = update_timing(out, args.run.resume, report.wall_time_s, report.simulations)?;
     report::thresholds::write(out, &report)?;
-    for line in report::thresholds::summary(&report) {
-        crate::outln!("{line}");
-    }
-    crate::outln!("results in {}", out.display());
-    Ok(())
+    super::common::announce(report::thresholds::summary(&report), out)
 }
 
 /// Run `vamp calibrate`.
@@ -48,9 +45,5 @@ pub fn calibrate(args: &StudyArgs) -> Result<()> {
     pb.finish_and_clear();
     report.timing = update_timing(out, args.run.resume, report.wall_time_s, report.simulations)?;
     report::calibrate::write(out, &report)?;
-    for line in report::calibrate::summary(&report) {
-        crate::outln!("{line}");
-    }
-    crate::outln!("results in {}", out.display());
-    Ok(())
+    super::common::announce(report::calibrate::summary(&report), out)
 }

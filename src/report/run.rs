@@ -57,9 +57,33 @@ pub const SERIES_UNITS: [(&str, &str); 8] = [
     ("reach_margin", "m"),
 ];
 
+/// What `vamp simulate` says of a run written into `out`: its status, decay
+/// rates, settling time and cost, on one line.
+pub fn summary_line(out: &Path, run: &Run) -> String {
+    let s = &run.summary;
+    format!(
+        "{}: status {}{}, decay rate {} 1/s (energy), {} 1/s (envelope), settling {} s, {} steps in {:.1} ms",
+        out.display(),
+        s.status.name(),
+        s.limit_time.map(|t| format!(" at t = {t:.4} s")).unwrap_or_default(),
+        opt(s.decay_rate_energy),
+        opt(s.decay_rate_envelope),
+        opt(s.settling_time),
+        s.steps,
+        s.wall_time_s * 1e3
+    )
+}
+
 /// A number or "n/a".
 pub fn opt(v: Option<f64>) -> String {
     v.map(|x| format!("{x:.4}")).unwrap_or_else(|| "n/a".into())
+}
+
+/// The modal analysis as `vamp modes --json` prints it: pretty JSON with
+/// the provenance of every JSON output.
+pub fn modes_json(r: &ModalReport) -> Result<String> {
+    let v = crate::provenance::Provenance::now(None).stamp(serde_json::to_value(r)?);
+    Ok(serde_json::to_string_pretty(&v)?)
 }
 
 /// The modal analysis as a readable table.
@@ -107,4 +131,36 @@ pub fn modes_table(r: &ModalReport) -> String {
         r.dphi1_dw, r.dphi2_dw, r.added_mass_kg
     );
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::Status;
+
+    #[test]
+    fn the_simulate_line_names_the_folder_the_status_the_rates_and_the_cost() {
+        let mut run = crate::sim::simulate(&Model::default()).unwrap();
+        let s = &mut run.summary;
+        (s.status, s.limit_time) = (Status::Limit, Some(1.5));
+        (s.decay_rate_energy, s.decay_rate_envelope) = (Some(0.123456), None);
+        s.settling_time = Some(2.0);
+        (s.steps, s.wall_time_s) = (1234, 0.0125);
+        assert_eq!(
+            summary_line(Path::new("out/x"), &run),
+            "out/x: status limit at t = 1.5000 s, decay rate 0.1235 1/s (energy), n/a 1/s (envelope), settling 2.0000 s, 1234 steps in 12.5 ms"
+        );
+        run.summary.status = Status::Ok;
+        run.summary.limit_time = None;
+        assert!(summary_line(Path::new("d"), &run).starts_with("d: status ok, decay rate 0.1235"));
+    }
+
+    #[test]
+    fn the_modes_json_carries_the_provenance_beside_the_analysis() {
+        let rep = crate::sim::modal_analysis(&Model::default()).unwrap();
+        let v: serde_json::Value = serde_json::from_str(&modes_json(&rep).unwrap()).unwrap();
+        assert!(v["schema_version"].is_number() || v["schema_version"].is_string());
+        assert!(v["fingerprint"].is_string());
+        assert_eq!(v["damped"], serde_json::to_value(&rep).unwrap()["damped"]);
+    }
 }

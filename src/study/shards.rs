@@ -1,7 +1,8 @@
 //! Studies split across processes and machines: the plan a sharded study
 //! records in `DIR/shards/plan.json`, the marker a finished shard leaves, the
-//! union of the shard journals that a merge answers from, and the list of
-//! the evaluations no shard holds.
+//! union of the shard journals that a merge answers from, the list of the
+//! evaluations no shard holds, and which study command runs a sharded study
+//! file.
 //!
 //! A shard replays the whole study and simulates only what it owns (see
 //! [`super::journal::Shard`]); ownership depends on a design's key, its
@@ -19,6 +20,50 @@ use std::path::{Path, PathBuf};
 pub const SHARDS: &str = "shards";
 /// The plan of a sharded study: what every shard runs.
 pub const PLAN: &str = "plan.json";
+
+/// The commands whose evaluations can be split into shards, for messages.
+pub const SHARDABLE: &str = "`vamp sensitivity` (oat, morris, sobol), `vamp map`, `vamp frf`, `vamp optimise` with method nelder-mead (by start), `vamp compare` with [reoptimise] (by variant) and `vamp thresholds` (by mechanism and assumption)";
+
+/// The study command that runs a sharded study file: `kind` (as `vamp slurm
+/// --kind` gives it) when given, else read off the file's tables.
+pub fn kind_of(study: &Path, kind: Option<&str>) -> Result<String> {
+    const KINDS: [&str; 6] = [
+        "sensitivity",
+        "map",
+        "frf",
+        "optimise",
+        "compare",
+        "thresholds",
+    ];
+    if let Some(k) = kind {
+        if !KINDS.contains(&k) {
+            bail!(
+                "--kind = {k:?}: a sharded study is one of {}",
+                KINDS.join(", ")
+            );
+        }
+        return Ok(k.to_string());
+    }
+    let text = std::fs::read_to_string(study)
+        .with_context(|| format!("cannot read study file {}", study.display()))?;
+    let table: toml::Table = text
+        .parse()
+        .with_context(|| format!("in study file {}", study.display()))?;
+    if table.contains_key("sensitivity") {
+        Ok("sensitivity".into())
+    } else if table.contains_key("frf") {
+        Ok("frf".into())
+    } else if table.contains_key("variant") {
+        Ok("compare".into())
+    } else if table.contains_key("sweep") && !table.contains_key("match") {
+        Ok("thresholds".into())
+    } else {
+        bail!(
+            "{}: give --kind map or --kind optimise (the file could be run by either); sharded studies are {SHARDABLE}",
+            study.display()
+        )
+    }
+}
 
 /// What every shard of a study runs, recorded in `DIR/shards/plan.json` by
 /// the first shard and checked by the others and by the merge.
@@ -61,6 +106,18 @@ impl Plan {
             (Some(study), Some(sha)) => sha_of(Path::new(study)).as_ref() != Some(sha),
             _ => false,
         }
+    }
+
+    /// An error when the study file differs from the one the shards ran
+    /// (see [`Plan::study_changed`]).
+    pub fn check_study_unchanged(&self) -> Result<()> {
+        if self.study_changed() {
+            bail!(
+                "{} changed since the shards ran: run the shards again (or restore the file)",
+                self.study_file().unwrap_or("the study file")
+            );
+        }
+        Ok(())
     }
 
     /// How its evaluations are divided.
@@ -221,6 +278,45 @@ pub fn union(dir: &Path, plan: &Plan) -> Result<Vec<Evaluation>> {
     Ok(records)
 }
 
+/// Which variants of a comparison this process re-optimises.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Variants {
+    /// Every variant, with its reports (one process, or a merge).
+    All { merge: bool },
+    /// Variant `i` where `i mod count = index - 1`; no report.
+    Shard { index: usize, count: usize },
+}
+
+impl Variants {
+    /// Whether variant `i` (0-based, in file order) runs here.
+    pub fn owns(&self, i: usize) -> bool {
+        match *self {
+            Variants::All { .. } => true,
+            Variants::Shard { index, count } => i % count == index - 1,
+        }
+    }
+
+    /// Keep the items (variants, their models) of the variants that run here.
+    pub fn keep<T>(&self, items: &mut Vec<T>) {
+        let mut i = 0;
+        items.retain(|_| {
+            i += 1;
+            self.owns(i - 1)
+        });
+    }
+}
+
+/// The journal a merge answers from: the union of the shard journals, one
+/// record a line.
+pub fn journal_text(records: &[Evaluation]) -> Result<String> {
+    let mut text = String::new();
+    for e in records {
+        text.push_str(&serde_json::to_string(e)?);
+        text.push('\n');
+    }
+    Ok(text)
+}
+
 /// For a merge: the error that lists the evaluations the replay asked for
 /// and no shard journal holds, by owning shard; `None` when nothing is missing.
 pub fn missing_error(journal: &Journal, out: &Path, by: ShardBy) -> Result<Option<String>> {
@@ -350,6 +446,44 @@ mod tests {
 
     fn words(s: &str) -> Vec<String> {
         s.split_whitespace().map(String::from).collect()
+    }
+
+    #[test]
+    fn a_sharded_study_is_run_by_the_command_its_tables_name() {
+        let dir = std::env::temp_dir().join(format!("vamp-kind-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let kind = |text: &str, given: Option<&str>| {
+            let path = dir.join("study.toml");
+            std::fs::write(&path, text).unwrap();
+            kind_of(&path, given).map_err(|e| e.to_string())
+        };
+        assert_eq!(kind("[sensitivity]\n", None).unwrap(), "sensitivity");
+        assert_eq!(kind("[frf]\n", None).unwrap(), "frf");
+        assert_eq!(kind("[[variant]]\n", None).unwrap(), "compare");
+        assert_eq!(kind("[[sweep]]\n", None).unwrap(), "thresholds");
+        // a calibration has sweeps and a [match]; it is not sharded
+        assert!(kind("[[sweep]]\n[match]\n", None)
+            .unwrap_err()
+            .contains("give --kind map or --kind optimise"));
+        assert_eq!(kind("[study]\n", Some("map")).unwrap(), "map");
+        assert_eq!(
+            kind("[study]\n", Some("paper")).unwrap_err(),
+            "--kind = \"paper\": a sharded study is one of sensitivity, map, frf, optimise, compare, thresholds"
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn shard_k_of_n_re_optimises_every_nth_variant_from_the_kth() {
+        let mut names = vec!["a", "b", "c", "d", "e"];
+        Variants::Shard { index: 2, count: 2 }.keep(&mut names);
+        assert_eq!(names, ["b", "d"]);
+        let mut names = vec!["a", "b", "c", "d", "e"];
+        Variants::Shard { index: 1, count: 3 }.keep(&mut names);
+        assert_eq!(names, ["a", "d"]);
+        let mut names = vec!["a", "b", "c"];
+        Variants::All { merge: true }.keep(&mut names);
+        assert_eq!(names, ["a", "b", "c"]);
     }
 
     #[test]

@@ -130,3 +130,75 @@ pub fn modal_disagreements(outcomes: &[Outcome]) -> Vec<(usize, usize)> {
     }
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::Model;
+    use crate::sim::simulate;
+
+    /// A variant that ended `status` with decay rate `rate` and, with
+    /// `mode`, a first mode whose `zeta omega` is `mode`.
+    fn outcome(status: EvalStatus, rate: Option<f64>, mode: Option<f64>) -> Outcome {
+        // a real run's summary (so that it has every field), its rates replaced
+        static RUN: std::sync::OnceLock<Summary> = std::sync::OnceLock::new();
+        let mut summary = RUN
+            .get_or_init(|| simulate(&Model::default()).unwrap().summary)
+            .clone();
+        summary.decay_rate_energy = rate;
+        summary.decay_rate_envelope = rate;
+        // zeta * 2 pi f = mode with f = 1 Hz
+        let first_mode = mode.map(|r| DampedMode {
+            freq_hz: 1.0,
+            damped_freq_hz: 1.0,
+            damping_ratio: r / (2.0 * std::f64::consts::PI),
+        });
+        Outcome {
+            name: String::new(),
+            about: String::new(),
+            status,
+            reason: None,
+            summary: Some(summary),
+            first_mode,
+            modal_error: None,
+            generator_ratio: None,
+            reoptimised: None,
+        }
+    }
+
+    #[test]
+    fn variants_rank_by_decay_rate_ties_in_file_order_then_the_unranked_in_file_order() {
+        let ok = EvalStatus::Ok;
+        let outcomes = [
+            outcome(ok, Some(0.5), None),
+            // a run that hit the limit is not ranked, whatever its rate
+            outcome(EvalStatus::Limit, Some(2.0), None),
+            outcome(ok, Some(1.0), None),
+            outcome(ok, None, None),
+            outcome(ok, Some(0.5), None),
+            outcome(ok, Some(1.0), None),
+            outcome(EvalStatus::Invalid, None, None),
+        ];
+        assert_eq!(ranking(&outcomes), [2, 5, 0, 4, 1, 3, 6]);
+        assert!(ranking(&[]).is_empty());
+    }
+
+    #[test]
+    fn the_modal_ranking_and_its_disagreements_with_the_simulated_one() {
+        let ok = EvalStatus::Ok;
+        let outcomes = [
+            outcome(ok, Some(1.0), Some(0.4)),
+            outcome(ok, Some(3.0), Some(0.3)),
+            // no first mode: not in the modal ranking
+            outcome(ok, Some(2.0), None),
+            outcome(ok, Some(0.5), Some(0.5)),
+            // not ranked by the simulation: not in the modal ranking either
+            outcome(EvalStatus::Diverged, None, Some(9.0)),
+        ];
+        assert!((outcomes[0].modal_decay_rate().unwrap() - 0.4).abs() < 1e-12);
+        assert_eq!(modal_ranking(&outcomes), [3, 0, 1]);
+        // by simulation 1 > 0 > 3; the modal prediction puts 3 above both
+        // and 0 above 1
+        assert_eq!(modal_disagreements(&outcomes), [(1, 0), (1, 3), (0, 3)]);
+    }
+}
