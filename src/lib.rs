@@ -10,11 +10,11 @@
 //! ([`report`]). The command line (`vamp`) is the binary around them.
 //!
 //! Every study kind has an entry point that returns a typed result and a
-//! writer for its files: [`study::thresholds::run`] and
-//! [`report::thresholds::write`], [`study::calibrate::run`],
-//! [`study::compare::run`], [`study::sensitivity::run::run`],
+//! writer for its files: [`study::thresholds::run`](fn@study::thresholds::run) and
+//! [`report::thresholds::write`], [`study::calibrate::run`](fn@study::calibrate::run),
+//! [`study::compare::run`](fn@study::compare::run), [`study::sensitivity::run::run`],
 //! [`study::optimise::search`], [`study::front::run`] and
-//! [`study::paper::run`], each with its `report::<kind>` module. They run on
+//! [`study::paper::run`](fn@study::paper::run), each with its `report::<kind>` module. They run on
 //! the current rayon pool and tell a [`Progress`] how far they have got
 //! (`&()` listens to nothing); `examples/` has one of each kind.
 //!

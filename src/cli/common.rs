@@ -1,6 +1,7 @@
 //! What every study command shares: the worker pool, the progress bar and
-//! the journal in the output folder.
-//! Commands open their journal here and nowhere else.
+//! the journal in the output folder. A single process opens its journal
+//! here; a shard or a merge opens its own in `cluster`, and registers it
+//! here like any other.
 
 use anyhow::{bail, Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};

@@ -7,7 +7,7 @@
 //! what is allowed.
 //!
 //! The sections are in [`sections`], reading files and overrides in
-//! [`file`]; the model, its errors and its validation are here.
+//! [`file`](mod@file); the model, its errors and its validation are here.
 
 pub mod file;
 pub mod sections;

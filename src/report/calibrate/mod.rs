@@ -1,5 +1,5 @@
 //! The files of `vamp calibrate`: calibration.json, evaluations.csv, the
-//! figures ([`figures`]) and the generated README ([`readme`]), and the
+//! figures ([`figures`]) and the generated README ([`readme`](mod@readme)), and the
 //! lines the command prints when it is done.
 
 pub mod figures;

@@ -1,5 +1,5 @@
 //! The files of `vamp paper`: each case's run, the figures ([`figures`])
-//! and the README that checks the claims ([`readme`]), and the lines the
+//! and the README that checks the claims ([`readme`](mod@readme)), and the lines the
 //! command prints when it is done.
 
 pub mod figures;

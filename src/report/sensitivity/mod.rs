@@ -1,7 +1,7 @@
 //! The files of `vamp sensitivity`: `<method>_evaluations.csv`, the
 //! method's figures ([`figures`]), `<method>.csv` ([`indices`]),
 //! `<method>.json` and the README over every method the folder holds
-//! ([`readme`]), and the lines the command prints when it is done.
+//! ([`readme`](mod@readme)), and the lines the command prints when it is done.
 
 pub mod figures;
 pub mod indices;

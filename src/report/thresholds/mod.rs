@@ -1,6 +1,6 @@
 //! The files of `vamp thresholds`: thresholds.json, sweep.csv,
 //! assumptions.csv, the figures ([`figures`]) and the generated README
-//! ([`readme`]), and the lines the command prints when it is done.
+//! ([`readme`](mod@readme)), and the lines the command prints when it is done.
 
 pub mod figures;
 pub mod readme;

@@ -32,13 +32,13 @@
 //! `d_i <= match.tolerance` and every claim and check holds. A set the model rejects
 //! costs [`INVALID_COST`], and the record says why.
 //!
-//! **Journal.** Inner evaluations go through the [`Evaluator`] and its
+//! **Journal.** Inner evaluations go through the [`Evaluator`](crate::study::evaluate::Evaluator) and its
 //! journal; each whole outer point ([`outer::OuterEval`]) is journaled
 //! too, in a journal of its own, so a resumed study answers it at once.
 //!
 //! The study file lives in [`spec`], the claims in [`claims`], the outer
 //! points in [`outer`], their evaluation in [`calibrator`], the results in
-//! [`result`] and the driver of `vamp calibrate` in [`run`]; the files it
+//! [`result`] and the driver of `vamp calibrate` in [`run`](mod@run); the files it
 //! writes are made in [`crate::report::calibrate`].
 
 pub mod calibrator;

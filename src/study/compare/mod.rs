@@ -26,7 +26,7 @@
 //!
 //! `[reoptimise]` takes the keys of a study file's `[study]` (`seed`,
 //! `budget`), `[[variable]]`, `[objective]`, `[[constraint]]`, `[optimiser]`
-//! and `[evaluation]`; each variant becomes one [`StudySpec`] whose base is the
+//! and `[evaluation]`; each variant becomes one [`StudySpec`](crate::study::StudySpec) whose base is the
 //! variant, run by the study layer's optimiser. Unknown keys are rejected with
 //! their full path.
 //!
@@ -38,7 +38,7 @@
 //! linear limit ([`modal_ranking`], [`modal_disagreements`]).
 //!
 //! The comparison file lives in [`spec`], what each variant gave and the
-//! rankings in [`outcome`], the driver of `vamp compare` in [`run`]; the
+//! rankings in [`outcome`], the driver of `vamp compare` in [`run`](mod@run); the
 //! files it writes are made in [`crate::report::compare`].
 
 pub mod outcome;

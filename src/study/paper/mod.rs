@@ -1,7 +1,7 @@
 //! The paper's claims (MODEL.md section 8) checked against our runs: the
 //! six cases as the claims see them ([`case`]), the verdict on each claim
 //! with the numbers that decide it ([`claims`]), and the driver of
-//! `vamp paper` ([`run`]). The measures read off a series live in
+//! `vamp paper` ([`run`](mod@run)). The measures read off a series live in
 //! [`crate::sim::signal`]; the README and figures are made in
 //! [`crate::report::paper`].
 //!

@@ -24,7 +24,7 @@ pub enum MethodResult {
 /// The base design of a run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct BaseDesign {
-    /// "the study's [base]" or the best.json it came from.
+    /// "the study's \[base\]" or the best.json it came from.
     pub source: String,
     /// The value of each variable at the base design, in study order.
     pub values: Vec<f64>,

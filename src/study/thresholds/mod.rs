@@ -31,8 +31,8 @@
 //! [`INFEASIBLE_COST`] in the bracketing search, worse than any decaying run.
 
 //!
-//! The study file lives in [`spec`], the tuning in [`tune`], the results in
-//! [`result`] and the driver of `vamp thresholds` in [`run`]; the files it
+//! The study file lives in [`spec`], the tuning in [`tune`](mod@tune), the results in
+//! [`result`] and the driver of `vamp thresholds` in [`run`](mod@run); the files it
 //! writes are made in [`crate::report::thresholds`].
 
 pub mod result;

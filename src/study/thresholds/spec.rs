@@ -111,7 +111,7 @@ impl Default for Tuning {
     }
 }
 
-/// `[robust]`: the ensemble of the robust optimum (the [`Evaluator`]'s:
+/// `[robust]`: the ensemble of the robust optimum (the [`Evaluator`](crate::study::evaluate::Evaluator)'s:
 /// `initial.w_attach` scaled by each factor, the threshold jittered).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -443,7 +443,7 @@ pub fn linspace(a: f64, b: f64, n: usize) -> Vec<f64> {
     }
 }
 
-/// The one-variable study an [`Evaluator`] needs to evaluate thresholds in
+/// The one-variable study an [`Evaluator`](crate::study::evaluate::Evaluator) needs to evaluate thresholds in
 /// `[lo, hi]`: the decay rate maximised, robust (the ensemble mean) when
 /// `robust` is given, no constraint beyond a run that ends `ok`. Built
 /// through the study file's own format, so every section this does not name
