@@ -110,11 +110,7 @@ pub fn readme(
                     crate::study::spec::Sense::Maximise => "largest",
                     crate::study::spec::Sense::Minimise => "least",
                 },
-                match spec
-                    .study_for(&spec.variants[0])
-                    .map(|st| st.robust())
-                    .unwrap_or(crate::study::spec::Robust::None)
-                {
+                match spec.study_for(&spec.variants[0]).robust() {
                     crate::study::spec::Robust::None => "nominal value",
                     crate::study::spec::Robust::Mean => "ensemble mean",
                     crate::study::spec::Robust::Quantile => "ensemble quantile",

@@ -62,7 +62,7 @@ fn run_variant(
     let (model, reoptimised, evaluations) = match &spec.reoptimise {
         None => (base.clone(), None, None),
         Some(_) => {
-            let study = spec.study_for(v)?;
+            let study = spec.study_for(v);
             let ev = Evaluator::new(&study, base.clone(), journal).with_observer(|_: &Record| {
                 progress.inc(1);
             });

@@ -73,18 +73,6 @@ pub struct ComparisonSpec {
     pub reoptimise: Option<Reoptimise>,
 }
 
-/// The parts of a study file that a comparison fills in.
-#[derive(Serialize)]
-struct StudyParts {
-    study: StudyInfo,
-    base: Base,
-    variable: Vec<Variable>,
-    objective: Objective,
-    constraint: Vec<Constraint>,
-    optimiser: Optimiser,
-    evaluation: EvaluationSettings,
-}
-
 /// Folder names the command writes beside the variants' folders.
 pub const RESERVED: [&str; 1] = ["figures"];
 
@@ -96,9 +84,9 @@ impl ComparisonSpec {
 
     /// The study that evaluates (and, with `[reoptimise]`, re-optimises)
     /// variant `v`: its base is the comparison's base with the variant's
-    /// overrides after the base's own. Built through the study file's own
-    /// deserialiser, so every study key not given here keeps its default.
-    pub fn study_for(&self, v: &Variant) -> Result<StudySpec, ConfigError> {
+    /// overrides after the base's own; every study key not given here keeps
+    /// its default.
+    pub fn study_for(&self, v: &Variant) -> StudySpec {
         let mut set = self.base.set.clone();
         set.extend(v.set.iter().cloned());
         let base = Base {
@@ -107,38 +95,29 @@ impl ComparisonSpec {
             set,
         };
         let name = format!("{}/{}", self.comparison.name, v.name);
-        let parts = match &self.reoptimise {
-            Some(r) => StudyParts {
-                study: StudyInfo {
+        match &self.reoptimise {
+            Some(r) => StudySpec::new(
+                StudyInfo {
                     name,
                     seed: r.seed,
                     budget: r.budget,
                 },
                 base,
-                variable: r.variables.clone(),
-                objective: r.objective.clone(),
-                constraint: r.constraints.clone(),
-                optimiser: r.optimiser.clone(),
-                evaluation: r.evaluation.clone(),
-            },
-            None => StudyParts {
-                study: StudyInfo {
+            )
+            .with_variables(r.variables.clone())
+            .with_objective(r.objective.clone())
+            .with_constraints(r.constraints.clone())
+            .with_optimiser(r.optimiser.clone())
+            .with_evaluation(r.evaluation.clone()),
+            None => StudySpec::new(
+                StudyInfo {
                     name,
                     seed: default_seed(),
                     budget: 1,
                 },
                 base,
-                variable: Vec::new(),
-                objective: Objective::default(),
-                constraint: Vec::new(),
-                optimiser: Optimiser::default(),
-                evaluation: EvaluationSettings::default(),
-            },
-        };
-        let value = toml::Value::try_from(&parts)
-            .map_err(|e| ConfigError::Parse(format!("variant `{}`: {e}", v.name)))?;
-        StudySpec::deserialize(value)
-            .map_err(|e| ConfigError::Parse(format!("variant `{}`: {e}", v.name)))
+            ),
+        }
     }
 
     /// Check the comparison's own values; the models are checked when resolved.
@@ -190,7 +169,7 @@ impl ComparisonSpec {
             if r.budget < 1 {
                 return Err(bad("reoptimise.budget", r.budget, "must be at least 1"));
             }
-            let spec = self.study_for(&self.variants[0])?;
+            let spec = self.study_for(&self.variants[0]);
             spec.validate().map_err(|e| match e {
                 ConfigError::OutOfRange {
                     key,
@@ -219,8 +198,7 @@ impl ComparisonSpec {
             .enumerate()
             .map(|(i, v)| {
                 self.study_for(v)
-                    .map_err(anyhow::Error::from)
-                    .and_then(|spec| spec.base_model(dir))
+                    .base_model(dir)
                     .map_err(|e| anyhow::anyhow!("variant[{i}] `{}`: {e:#}", v.name))
             })
             .collect()

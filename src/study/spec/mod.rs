@@ -99,6 +99,53 @@ pub struct StudySpec {
 }
 
 impl StudySpec {
+    /// A study built in code, with `[study]` and `[base]` given and every
+    /// other section at the default that a study file gets for what it
+    /// leaves out (no variables, no constraints); the `with_*` methods set
+    /// the others.
+    pub fn new(study: StudyInfo, base: Base) -> StudySpec {
+        StudySpec {
+            study,
+            base,
+            variables: Vec::new(),
+            objective: Objective::default(),
+            constraints: Vec::new(),
+            optimiser: Optimiser::default(),
+            evaluation: EvaluationSettings::default(),
+            sensitivity: None,
+        }
+    }
+
+    /// The study with these `[[variable]]`s.
+    pub fn with_variables(mut self, variables: Vec<Variable>) -> StudySpec {
+        self.variables = variables;
+        self
+    }
+
+    /// The study with this `[objective]`.
+    pub fn with_objective(mut self, objective: Objective) -> StudySpec {
+        self.objective = objective;
+        self
+    }
+
+    /// The study with these `[[constraint]]`s.
+    pub fn with_constraints(mut self, constraints: Vec<Constraint>) -> StudySpec {
+        self.constraints = constraints;
+        self
+    }
+
+    /// The study with this `[optimiser]`.
+    pub fn with_optimiser(mut self, optimiser: Optimiser) -> StudySpec {
+        self.optimiser = optimiser;
+        self
+    }
+
+    /// The study with these `[evaluation]` settings.
+    pub fn with_evaluation(mut self, evaluation: EvaluationSettings) -> StudySpec {
+        self.evaluation = evaluation;
+        self
+    }
+
     /// Parse a study from TOML text.
     pub fn from_toml_str(text: &str) -> Result<StudySpec, ConfigError> {
         crate::config::from_toml_str(text)
@@ -131,5 +178,85 @@ impl StudySpec {
                 .members
                 .unwrap_or(self.objective.amplitude_factors.len()),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A study built in code is the study file that gives only what the
+    /// code gives: each section's defaults are the file's.
+    #[test]
+    fn a_built_study_is_the_file_with_the_same_sections() {
+        let info = StudyInfo {
+            name: "built".into(),
+            seed: 3,
+            budget: 7,
+        };
+        let base = Base {
+            case: Some("inertial-control".into()),
+            model: None,
+            set: vec!["mechanism.l2=0.222".into()],
+        };
+        let file = StudySpec::from_toml_str(
+            r#"
+            variable = []
+            [study]
+            name = "built"
+            seed = 3
+            budget = 7
+            [base]
+            case = "inertial-control"
+            set = ["mechanism.l2=0.222"]
+            "#,
+        )
+        .unwrap();
+        assert_eq!(StudySpec::new(info.clone(), base.clone()), file);
+
+        let file = StudySpec::from_toml_str(
+            r#"
+            [study]
+            name = "built"
+            seed = 3
+            budget = 7
+            [base]
+            case = "inertial-control"
+            set = ["mechanism.l2=0.222"]
+            [[variable]]
+            key = "generator.resistance"
+            min = 1.0
+            max = 50.0
+            log = true
+            [objective]
+            score = "settling_time"
+            sense = "minimise"
+            [[constraint]]
+            score = "min_reach_margin"
+            min = 0.001
+            [optimiser]
+            method = "nelder-mead"
+            [evaluation]
+            wall_limit_s = 5.0
+            "#,
+        )
+        .unwrap();
+        let built = StudySpec::new(info, base)
+            .with_variables(file.variables.clone())
+            .with_objective(Objective {
+                score: "settling_time".into(),
+                sense: Sense::Minimise,
+                ..Objective::default()
+            })
+            .with_constraints(file.constraints.clone())
+            .with_optimiser(Optimiser {
+                method: Method::NelderMead,
+                ..Optimiser::default()
+            })
+            .with_evaluation(EvaluationSettings {
+                wall_limit_s: 5.0,
+                ..EvaluationSettings::default()
+            });
+        assert_eq!(built, file);
     }
 }

@@ -443,11 +443,11 @@ pub fn linspace(a: f64, b: f64, n: usize) -> Vec<f64> {
     }
 }
 
-/// The one-variable study an [`Evaluator`](crate::study::evaluate::Evaluator) needs to evaluate thresholds in
-/// `[lo, hi]`: the decay rate maximised, robust (the ensemble mean) when
-/// `robust` is given, no constraint beyond a run that ends `ok`. Built
-/// through the study file's own format, so every section this does not name
-/// takes its documented default.
+/// The one-variable study an [`Evaluator`](crate::study::evaluate::Evaluator)
+/// needs to evaluate thresholds in `[lo, hi]`: the decay rate maximised,
+/// robust (the ensemble mean) when `robust` is given, no constraint beyond a
+/// run that ends `ok`; every section this does not name takes its
+/// documented default.
 pub fn inner_spec(
     name: &str,
     seed: u64,
@@ -471,52 +471,19 @@ pub fn inner_spec(
         members: robust.map(|r| r.members()),
         ..Objective::default()
     };
-    let value = |v: &dyn erased::Ser| v.to_value();
-    let mut t = toml::Table::new();
-    t.insert(
-        "study".into(),
-        value(&StudyInfo {
-            name: name.to_string(),
-            seed,
-            budget: 1,
-        })?,
-    );
-    t.insert(
-        "variable".into(),
-        toml::Value::Array(vec![value(&Variable::numeric(
-            THRESHOLD_KEY,
-            lo,
-            hi,
-            false,
-        ))?]),
-    );
-    t.insert("objective".into(), value(&objective)?);
-    t.insert(
-        "optimiser".into(),
-        value(&Optimiser {
+    let info = StudyInfo {
+        name: name.to_string(),
+        seed,
+        budget: 1,
+    };
+    let spec = StudySpec::new(info, Base::default())
+        .with_variables(vec![Variable::numeric(THRESHOLD_KEY, lo, hi, false)])
+        .with_objective(objective)
+        .with_optimiser(Optimiser {
             method: Method::Brent,
             ..Optimiser::default()
-        })?,
-    );
-    t.insert("evaluation".into(), value(evaluation)?);
-    let spec: StudySpec = toml::Value::Table(t)
-        .try_into()
-        .map_err(|e: toml::de::Error| ConfigError::Parse(format!("inner study: {e}")))?;
+        })
+        .with_evaluation(evaluation.clone());
     spec.validate()?;
     Ok(spec)
-}
-
-/// Serialising the inner study's sections to TOML values.
-mod erased {
-    use crate::config::ConfigError;
-
-    pub trait Ser {
-        fn to_value(&self) -> Result<toml::Value, ConfigError>;
-    }
-
-    impl<T: serde::Serialize> Ser for T {
-        fn to_value(&self) -> Result<toml::Value, ConfigError> {
-            toml::Value::try_from(self).map_err(|e| ConfigError::Parse(format!("inner study: {e}")))
-        }
-    }
 }
