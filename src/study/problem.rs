@@ -6,9 +6,11 @@
 //! Every request is tagged `(stream, seq)`: the stream of the method's run
 //! that asks (a Nelder-Mead start, a combination of a mixed space, a sweep;
 //! 0 where there is one) and the request's number within it. The tag, never
-//! the order in which threads finish, orders the records, the journal and
-//! the reports, so that a study's result does not depend on the thread
-//! count; a method numbers its requests before it runs them in parallel.
+//! the order in which threads finish, orders the records and the reports,
+//! so that a study's result does not depend on the thread count; a method
+//! numbers its requests before it runs them in parallel. (The journal holds
+//! evaluations in the order they finish and is read back by design key, so
+//! its order does not matter.)
 //!
 //! Each method is bounded on the input and output it needs:
 //!
