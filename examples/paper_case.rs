@@ -2,8 +2,9 @@
 //!
 //! `cargo run --release --example paper_case -- inertial-control [REPEATS] [KEY=VALUE ...]`
 //!
-//! Any `KEY=VALUE` after the repeat count overrides a model key, as
-//! `vamp simulate --set` does (for example `solver.reduction="modal"`).
+//! Any `KEY=VALUE` overrides a model key, as `vamp simulate --set` does (for
+//! example `solver.reduction="modal"`); REPEATS runs the case that many
+//! times (for timing) and reports the last.
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -11,8 +12,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .first()
         .cloned()
         .unwrap_or_else(|| "inertial-control".into());
-    let repeats: usize = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(1);
-    let sets: Vec<&str> = args.iter().skip(2).map(String::as_str).collect();
+    let mut repeats = 1;
+    let mut sets: Vec<&str> = Vec::new();
+    for a in args.iter().skip(1) {
+        if a.contains('=') {
+            sets.push(a);
+        } else {
+            repeats = a
+                .parse()
+                .map_err(|_| format!("`{a}` is neither a repeat count nor KEY=VALUE"))?;
+        }
+    }
     let model = vamp::cases::case(&name)?.with_overrides(&sets)?;
     let mut run = vamp::simulate(&model)?;
     for _ in 1..repeats {

@@ -185,10 +185,6 @@ fn hard_limit_stops_the_run_with_its_time() {
         other => panic!("limit run with cause {other:?}"),
     }
     assert_eq!(r.summary.cause.unwrap().status(), Status::Limit);
-    assert_eq!(
-        r.summary.reason.as_deref(),
-        Some(r.summary.cause.unwrap().to_string().as_str())
-    );
     assert!(r.summary.reason.unwrap().contains("limit_tolerance"));
     assert!(r.summary.decay_rate_energy.unwrap().is_finite());
 }

@@ -45,8 +45,9 @@ impl Status {
     }
 }
 
-/// Why a run stopped short of a clean end, with the time it happened: the
-/// typed form of [`Summary::reason`], which is its text.
+/// Why a run stopped short of a clean end, with the time it happened (an
+/// audit miss, found at the end, has none): the typed form of
+/// [`Summary::reason`], which is its text.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Cause {
     /// The reach margin fell below `simulation.limit_tolerance` (m): status `limit`.
@@ -203,8 +204,8 @@ pub struct Summary {
     pub limit_time: Option<f64>,
     /// Why the run did not reach its end time, in words (the text of `cause`).
     pub reason: Option<String>,
-    /// The same, typed, with the time it happened (not written to
-    /// `summary.json`, whose `reason` and `limit_time` carry it).
+    /// The same, typed, with the time it happened where it has one (not
+    /// written to `summary.json`, whose `reason` and `limit_time` carry it).
     #[serde(skip)]
     pub cause: Option<Cause>,
     /// 1/s (null if fewer than two points in the window)
@@ -292,4 +293,84 @@ pub struct Run {
 pub struct RunOptions {
     /// Stop with status "timeout" after this much wall time, s.
     pub wall_limit_s: Option<f64>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{Cause, Status};
+
+    /// Each cause reads as the reason `summary.json` has always given for
+    /// it, maps to its status, and carries its time where it has one.
+    #[test]
+    fn causes_read_as_their_reasons_with_their_status_and_time() {
+        let cases = [
+            (
+                Cause::Limit {
+                    time: 0.25,
+                    tolerance: 1e-4,
+                },
+                "the reach margin fell below simulation.limit_tolerance = 0.0001 m at t = 0.250000 s",
+                Status::Limit,
+                Some(0.25),
+            ),
+            (
+                Cause::StepBudget {
+                    time: 1.5,
+                    max_steps: 50,
+                },
+                "step budget solver.max_steps = 50 exhausted at t = 1.500000 s",
+                Status::Diverged,
+                Some(1.5),
+            ),
+            (
+                Cause::StepSizeTooSmall {
+                    time: 2.0,
+                    left_domain: true,
+                },
+                "step size underflow at t = 2.000000000 s (the state left the model's domain)",
+                Status::Diverged,
+                Some(2.0),
+            ),
+            (
+                Cause::StepSizeTooSmall {
+                    time: 2.0,
+                    left_domain: false,
+                },
+                "step size underflow at t = 2.000000000 s",
+                Status::Diverged,
+                Some(2.0),
+            ),
+            (
+                Cause::NonFinite { time: 3.125 },
+                "non-finite state at t = 3.125000 s",
+                Status::Diverged,
+                Some(3.125),
+            ),
+            (
+                Cause::WallClock {
+                    time: 0.5,
+                    limit_s: 30.0,
+                },
+                "wall-clock limit of 30 s exceeded at t = 0.500000 s",
+                Status::Timeout,
+                Some(0.5),
+            ),
+            (
+                Cause::AuditMiss {
+                    residual: 2.5e-6,
+                    tolerance: 1e-9,
+                    refinements: 2,
+                },
+                "energy audit 2.500e-6 of E(0) is above MODEL.md's 1e-6 at \
+                 solver.tolerance = 1e-9 (after 2 refinements)",
+                Status::Diverged,
+                None,
+            ),
+        ];
+        for (cause, text, status, time) in cases {
+            assert_eq!(cause.to_string(), text);
+            assert_eq!(cause.status(), status, "{text}");
+            assert_eq!(cause.time(), time, "{text}");
+        }
+    }
 }

@@ -217,3 +217,97 @@ pub fn load(path: &Path) -> anyhow::Result<(ComparisonSpec, Vec<Model>)> {
         .with_context(|| in_file("comparison", path))?;
     Ok((spec, models))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const COMPARISON: &str = r#"
+        [comparison]
+        name = "pair"
+        [base]
+        case = "inertial-resistor"
+        set = ["mechanism.l2=0.222"]
+        [[variant]]
+        name = "paper"
+        set = []
+        [[variant]]
+        name = "left"
+        set = ["mechanism.elbow=left"]
+    "#;
+
+    const REOPTIMISE: &str = r#"
+        [reoptimise]
+        seed = 4
+        budget = 12
+        [[reoptimise.variable]]
+        key = "generator.resistance"
+        min = 0.5
+        max = 200.0
+        log = true
+        [reoptimise.objective]
+        score = "decay_rate_energy"
+        sense = "maximise"
+        [[reoptimise.constraint]]
+        score = "peak_current_a"
+        max = 0.25
+        [reoptimise.optimiser]
+        method = "golden-section"
+        tolerance = 1e-3
+        [reoptimise.evaluation]
+        wall_limit_s = 9.0
+    "#;
+
+    /// A variant's study is the study file a user would write for it: the
+    /// comparison's name and the variant's, the base's overrides then the
+    /// variant's, and (with `[reoptimise]`) its sections as they are.
+    #[test]
+    fn a_variant_study_is_the_file_written_for_it() {
+        let plain = ComparisonSpec::from_toml_str(COMPARISON).unwrap();
+        let file = StudySpec::from_toml_str(
+            r#"
+            variable = []
+            [study]
+            name = "pair/left"
+            budget = 1
+            [base]
+            case = "inertial-resistor"
+            set = ["mechanism.l2=0.222", "mechanism.elbow=left"]
+            "#,
+        )
+        .unwrap();
+        assert_eq!(plain.study_for(&plain.variants[1]), file);
+
+        let text = format!("{COMPARISON}{REOPTIMISE}");
+        let re = ComparisonSpec::from_toml_str(&text).unwrap();
+        let file = StudySpec::from_toml_str(
+            r#"
+            [study]
+            name = "pair/paper"
+            seed = 4
+            budget = 12
+            [base]
+            case = "inertial-resistor"
+            set = ["mechanism.l2=0.222"]
+            [[variable]]
+            key = "generator.resistance"
+            min = 0.5
+            max = 200.0
+            log = true
+            [objective]
+            score = "decay_rate_energy"
+            sense = "maximise"
+            [[constraint]]
+            score = "peak_current_a"
+            max = 0.25
+            [optimiser]
+            method = "golden-section"
+            tolerance = 1e-3
+            [evaluation]
+            wall_limit_s = 9.0
+            "#,
+        )
+        .unwrap();
+        assert_eq!(re.study_for(&re.variants[0]), file);
+    }
+}

@@ -99,10 +99,10 @@ pub struct StudySpec {
 }
 
 impl StudySpec {
-    /// A study built in code, with `[study]` and `[base]` given and every
-    /// other section at the default that a study file gets for what it
-    /// leaves out (no variables, no constraints); the `with_*` methods set
-    /// the others.
+    /// A study built in code, with `[study]` and `[base]` given, no
+    /// variables or constraints, and the objective, optimiser and
+    /// evaluation at the defaults a study file gets when it leaves those
+    /// sections out; the `with_*` methods set the others.
     pub fn new(study: StudyInfo, base: Base) -> StudySpec {
         StudySpec {
             study,
@@ -242,13 +242,22 @@ mod tests {
         )
         .unwrap();
         let built = StudySpec::new(info, base)
-            .with_variables(file.variables.clone())
+            .with_variables(vec![Variable::numeric(
+                "generator.resistance",
+                1.0,
+                50.0,
+                true,
+            )])
             .with_objective(Objective {
                 score: "settling_time".into(),
                 sense: Sense::Minimise,
                 ..Objective::default()
             })
-            .with_constraints(file.constraints.clone())
+            .with_constraints(vec![Constraint {
+                score: "min_reach_margin".into(),
+                min: Some(0.001),
+                max: None,
+            }])
             .with_optimiser(Optimiser {
                 method: Method::NelderMead,
                 ..Optimiser::default()
