@@ -10,15 +10,11 @@ use crate::study::baselines::Baseline;
 use crate::study::evaluate::Evaluator;
 use crate::study::front::FrontReport;
 use crate::study::pareto::Member;
+use crate::study::score::unit;
 use crate::study::spec::{Sense, StudySpec, SCORES};
 use anyhow::Result;
 use serde_json::json;
 use std::path::Path;
-
-/// The unit of a score ("" for a name that is not one).
-pub fn unit_of(score: &str) -> &'static str {
-    crate::study::score::find(score).map_or("", |s| s.unit)
-}
 
 #[allow(clippy::too_many_arguments)]
 pub fn front_figure(
@@ -40,7 +36,7 @@ pub fn front_figure(
     let panels = pairs
         .iter()
         .map(|&(a, b)| {
-            let label = |k: usize| format!("{} ({})", scores[k], unit_of(&scores[k]));
+            let label = |k: usize| format!("{} ({})", scores[k], unit(&scores[k]));
             let mut lines = vec![
                 Line::new(
                     Some("feasible designs"),
@@ -107,7 +103,7 @@ pub fn write(out: &Path, r: &FrontReport<'_>) -> Result<()> {
     header.extend(
         scores
             .iter()
-            .map(|s| format!("objective: {s} ({})", unit_of(s))),
+            .map(|s| format!("objective: {s} ({})", unit(s))),
     );
     header.extend(SCORES.iter().map(|(n, u)| format!("{n} ({u})")));
     header.push("knee".into());

@@ -5,6 +5,7 @@ use super::files::{csv_writer, finish_csv, write_atomic, write_json};
 use super::heatmap::{write_heatmaps, Grid, HeatMap};
 use super::optimise::num;
 use crate::study::map::{Axis, ModalMap, SimMap};
+use crate::study::score::unit;
 use crate::study::spec::{Sense, SCORES};
 use crate::study::StudySpec;
 use anyhow::Result;
@@ -26,13 +27,6 @@ pub struct MapView<'a> {
     pub wall: f64,
     pub sim_wall: f64,
     pub threads: usize,
-}
-
-fn unit(score: &str) -> &'static str {
-    SCORES
-        .iter()
-        .find(|(n, _)| *n == score)
-        .map_or("", |(_, u)| u)
 }
 
 /// Axis coordinates as drawn: log10 for a log-scaled variable.

@@ -119,6 +119,11 @@ pub fn find(name: &str) -> Option<&'static Score> {
     TABLE.iter().find(|s| s.name == name)
 }
 
+/// The unit of a named score ("" for a name that is not a score).
+pub fn unit(name: &str) -> &'static str {
+    find(name).map_or("", |s| s.unit)
+}
+
 /// The value of a named score for a run's summary; `None` for a name that
 /// is not a score.
 pub fn value(s: &Summary, name: &str) -> Option<f64> {
@@ -135,7 +140,10 @@ mod tests {
             assert_eq!(find(s.name).map(|f| f.name), Some(s.name));
             assert!(TABLE[..i].iter().all(|t| t.name != s.name), "{}", s.name);
             assert_eq!(NAMES_AND_UNITS[i], (s.name, s.unit));
+            assert_eq!(unit(s.name), s.unit);
         }
         assert!(find("no_such_score").is_none());
+        assert_eq!(unit("no_such_score"), "");
+        assert_eq!(unit("peak_current_a"), "A");
     }
 }

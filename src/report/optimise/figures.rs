@@ -3,7 +3,8 @@
 
 use crate::report::plot::{Figure, Line, Panel};
 use crate::study::evaluate::Record;
-use crate::study::spec::{Sense, StudySpec, SCORES};
+use crate::study::score::unit;
+use crate::study::spec::{Sense, StudySpec};
 use crate::Run;
 
 /// Best feasible objective against evaluations.
@@ -25,10 +26,7 @@ pub fn convergence(spec: &StudySpec, records: &[Record]) -> Figure {
             y.push(b);
         }
     }
-    let unit = SCORES
-        .iter()
-        .find(|(n, _)| *n == spec.objective.score)
-        .map_or("", |(_, u)| u);
+    let unit = unit(&spec.objective.score);
     let label = format!("{} ({unit})", spec.objective.score);
     use crate::report::plot::{colours as palette, Stroke};
     Figure::column(

@@ -14,8 +14,8 @@ use super::plot::write_figure;
 use crate::config::Model;
 use crate::study::evaluate::Evaluator;
 use crate::study::optimise::OptimiseReport;
+use crate::study::score::unit;
 use crate::study::space::Level;
-use crate::study::spec::SCORES;
 use anyhow::Result;
 use serde_json::json;
 use std::path::Path;
@@ -111,10 +111,7 @@ pub fn write(out: &Path, study_file: &Path, r: &OptimiseReport<'_>) -> Result<()
 pub fn summary(r: &OptimiseReport<'_>, out: &Path) -> Vec<String> {
     let ev = &r.ev;
     let spec = ev.spec;
-    let unit = SCORES
-        .iter()
-        .find(|(n, _)| *n == spec.objective.score)
-        .map_or("", |(_, u)| u);
+    let unit = unit(&spec.objective.score);
     let mut lines = vec![
         r.verdict.clone(),
         format!(

@@ -5,8 +5,9 @@
 use crate::study::baselines::Baseline;
 use crate::study::evaluate::{Evaluation, Evaluator, Record};
 use crate::study::mixed::CombinationSearch;
+use crate::study::score::unit;
 use crate::study::space::Level;
-use crate::study::spec::{Sense, StudySpec, SCORES};
+use crate::study::spec::{Sense, StudySpec};
 use crate::Run;
 use std::fmt::Write;
 use std::path::Path;
@@ -26,13 +27,6 @@ pub struct OptimiseView<'a> {
     pub best_run: Option<&'a Run>,
     pub wall_s: f64,
     pub threads: usize,
-}
-
-fn unit(score: &str) -> &'static str {
-    SCORES
-        .iter()
-        .find(|(n, _)| *n == score)
-        .map_or("", |(_, u)| u)
 }
 
 pub use crate::report::format::sig4 as num;

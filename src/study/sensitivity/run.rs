@@ -9,7 +9,8 @@ use crate::study::best::read_best;
 use crate::study::evaluate::{Evaluation, Evaluator, Record};
 use crate::study::problem::Problem;
 use crate::study::progress::Progress;
-use crate::study::spec::{Robust, StudySpec, SCORES};
+use crate::study::score::unit;
+use crate::study::spec::{Robust, StudySpec};
 use crate::study::Journal;
 use anyhow::{bail, Context, Result};
 use std::collections::BTreeMap;
@@ -63,14 +64,6 @@ fn base_value(model: &Model, key: &str) -> Result<f64> {
         Some(x) => Ok(x),
         None => bail!("the base design has no numeric key {key}"),
     }
-}
-
-/// The unit of a score, as the table of scores gives it.
-fn unit_of(score: &str) -> &'static str {
-    SCORES
-        .iter()
-        .find(|(n, _)| *n == score)
-        .map_or("", |(_, u)| u)
 }
 
 /// A sensitivity run checked and ready: the study, the one it evaluates
@@ -233,7 +226,7 @@ pub fn run(
             .iter()
             .map(|n| ScoreInfo {
                 name: n.clone(),
-                unit: unit_of(n).to_string(),
+                unit: unit(n).to_string(),
             })
             .collect(),
         settings: settings.clone(),
