@@ -266,14 +266,20 @@ impl<R: Entry> Journal<R> {
 
     /// Append one finished evaluation durably.
     pub fn append(&self, e: &R) -> anyhow::Result<()> {
-        let mut line = serde_json::to_string(e)?;
-        line.push('\n');
+        let line = line(e)?;
         let mut f = self.file.lock().expect("journal lock");
         f.write_all(line.as_bytes())?;
         f.flush()?;
         f.sync_data()?;
         Ok(())
     }
+}
+
+/// A record as the journal file holds it: one line of JSON.
+pub fn line<R: Serialize>(e: &R) -> anyhow::Result<String> {
+    let mut line = serde_json::to_string(e)?;
+    line.push('\n');
+    Ok(line)
 }
 
 /// The last byte of a file, if it has one.

@@ -309,12 +309,7 @@ impl Variants {
 /// The journal a merge answers from: the union of the shard journals, one
 /// record a line.
 pub fn journal_text(records: &[Evaluation]) -> Result<String> {
-    let mut text = String::new();
-    for e in records {
-        text.push_str(&serde_json::to_string(e)?);
-        text.push('\n');
-    }
-    Ok(text)
+    records.iter().map(super::journal::line).collect()
 }
 
 /// For a merge: the error that lists the evaluations the replay asked for

@@ -214,9 +214,7 @@ pub fn readme(v: &OptimiseView<'_>) -> String {
         infeasible,
         v.records.len(),
         num(crate::study::evaluate::score_of(&v.base_run.summary, score)),
-        serde_json::to_string(&v.base_run.summary.status)
-            .unwrap_or_default()
-            .trim_matches('"'),
+        v.base_run.summary.status.name(),
         num(v
             .best_run
             .and_then(|r| crate::study::evaluate::score_of(&r.summary, score))),
