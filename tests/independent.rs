@@ -23,8 +23,22 @@
 //!
 //!   is solved densely, with `x = (q, phi)`, `M = blockdiag(M_b, M_d)`,
 //!   `G = dg/dx` and the imposed arm-length terms in `g_tt`.
-//! * Generator: the current `I` is a state, `L dI/dt + (R_t + R) I + k_phi
-//!   omega = 0`, and the torque `k_phi I` acts on the generator joint.
+//! * Generator and circuit (MODEL.md sections 4 and 10): with `L > 0` the
+//!   current `I` is a state, `L dI/dt + (R_t + R) I + q_c / C + k_phi omega =
+//!   0`; with `L = 0` it is algebraic, `I = -(k_phi omega + q_c / C) / (R_t +
+//!   R)`, evaluated from the state wherever it is needed. A series capacitor
+//!   adds the charge `q_c` as a state, `q_c' = I`, `q_c(0) = 0` (without one
+//!   the `q_c / C` terms are absent; an open circuit has `I = 0` and ignores
+//!   `C`). The torque `k_phi I` acts on the generator joint.
+//! * Joint friction (MODEL.md section 10): `tau_i = -(tau_c,i tanh(omega_i /
+//!   omega_eps) + c_i omega_i)` with `omega = (phi1', phi2')` is added to the
+//!   generalised forces of the joint coordinates, like the generator torque.
+//!   The inertia-free dyad is the same system with a zero joint-space mass
+//!   matrix: the augmented matrix stays regular because `M_b` is positive
+//!   definite on the velocities the closure allows, so the joint torques
+//!   reach the beam through the multipliers with no separate formulation.
+//! * Harmonic force (MODEL.md section 10): `F sin(2 pi f t)` is added to the
+//!   generalised force of the `w` of `excitation.node`, from `t = 0`.
 //! * Integration: classical fixed-step RK4. After every step the angles are
 //!   projected back onto the position constraint (Newton on `phi` with `q`
 //!   held) and the joint rates onto the velocity constraint, so the closure
@@ -33,13 +47,19 @@
 //!   falsi on the step length, the decision rule and the cycloidal ramp are
 //!   implemented as the page states them; ramp ends are step boundaries.
 //!
-//! The structural loss, the Joule loss and the actuator work (`lam . dg/dt`)
-//! are integrated alongside, so the formulation audits its own energy balance
-//! before it is compared with the crate.
+//! The structural loss `D_s`, the Joule loss `D_j`, the actuator work `W_a`
+//! (`lam . dg/dt`), the friction loss `D_f = int -tau . omega dt` and the work
+//! of the force `W_f = int f w'_node dt` are integrated alongside, and the
+//! total energy includes the inductor's `L I^2 / 2` and the capacitor's
+//! `q_c^2 / (2 C)`, so the formulation audits its own energy balance
+//! `E(0) - E(t) - D_s - D_j - D_f + W_a + W_f` (relative to `E(0)`, or to
+//! `max |W_f| + max E` from rest) before it is compared with the crate.
 
 use nalgebra::{DMatrix, DVector, Matrix2, Vector2};
 use std::f64::consts::PI;
-use vamp::config::{ControllerKind, Elbow, Model, Resistance, Supports};
+use vamp::config::{
+    Capacitance, ControllerKind, Elbow, ExcitationKind, MechanismKind, Model, Resistance, Supports,
+};
 
 /// The supported bare beam in physical finite-element coordinates.
 struct Beam {
@@ -50,6 +70,8 @@ struct Beam {
     attach: usize,
     /// Initial shape: static deflection scaled to `initial.w_attach`.
     q0: DVector<f64>,
+    /// Index of `excitation.node`'s `w` among the free coordinates.
+    excited: usize,
     /// Undamped circular frequencies of the bare beam, ascending.
     omega: Vec<f64>,
 }
@@ -107,6 +129,7 @@ impl Beam {
         };
         let attach = w_index(model.mechanism.attach_node);
         let force = w_index(model.initial.force_node);
+        let excited = w_index(model.excitation.node);
 
         // modes of K v = w^2 M v through the Cholesky factor of M
         let l_inv = m
@@ -138,6 +161,7 @@ impl Beam {
             c,
             attach,
             q0,
+            excited,
             omega,
         }
     }
@@ -268,8 +292,17 @@ struct Series {
     current: Vec<f64>,
     l2: Vec<f64>,
     beam_energy: Vec<f64>,
-    /// Largest |E(0) - E(t) - D_s - D_j + W_a| / E(0) on the grid.
+    /// Total energy `E` (beam, dyad, rotor, inductor and capacitor).
+    energy: Vec<f64>,
+    /// Largest |E(0) - E(t) - D_s - D_j - D_f + W_a + W_f| on the grid,
+    /// relative to E(0), or to max |W_f| + max E when E(0) = 0.
     audit: f64,
+    /// Joule loss `D_j` at the end, J.
+    joule_loss: f64,
+    /// Friction loss `D_f` at the end, J.
+    friction_loss: f64,
+    /// Work of the harmonic force `W_f` at the end, J.
+    excitation_work: f64,
     /// Largest closure residual |P - (x_a, w_a)| on the grid, m.
     residual: f64,
     min_margin: f64,
@@ -288,7 +321,18 @@ struct Independent {
     k_phi: f64,
     /// `R_t + R`, or `None` for an open circuit.
     r_total: Option<f64>,
+    /// `L_t`; 0 makes the current algebraic.
     inductance: f64,
+    /// `C` of the series capacitor (`None` without one or on an open circuit).
+    capacitance: Option<f64>,
+    /// `tau_c,i` of the regularised Coulomb law at joints 1 and 2.
+    coulomb: [f64; 2],
+    /// `c_i`, viscous friction at joints 1 and 2.
+    viscous: [f64; 2],
+    /// `omega_eps` of the regularised Coulomb law.
+    smoothing: f64,
+    /// `(F, 2 pi f)` of the harmonic force on `excitation.node`.
+    force: Option<(f64, f64)>,
     /// 0 for joint 1, 1 for joint 2.
     gen: usize,
     control: bool,
@@ -307,6 +351,11 @@ impl Independent {
             model.simulation.gravity, 0.0,
             "gravity is not modelled here"
         );
+        assert_eq!(
+            model.mechanism.kind,
+            MechanismKind::Dyad,
+            "only the dyad is modelled here"
+        );
         let mech = &model.mechanism;
         let g = &model.generator;
         let gen = (g.joint - 1) as usize;
@@ -316,9 +365,21 @@ impl Independent {
             Resistance::Ohm(r) => Some(r + g.internal_resistance),
             Resistance::Open => None,
         };
-        if r_total.is_some() {
-            assert!(g.inductance > 0.0, "the current is a state: needs L > 0");
+        if let Some(r) = r_total {
+            assert!(
+                g.inductance > 0.0 || r > 0.0,
+                "L = 0 needs R_t + R > 0 for the algebraic current"
+            );
         }
+        let capacitance = match (r_total, g.capacitance) {
+            (Some(_), Capacitance::Farad(c)) => Some(c),
+            _ => None,
+        };
+        let ex = &model.excitation;
+        let force = match ex.kind {
+            ExcitationKind::Harmonic => Some((ex.amplitude, 2.0 * PI * ex.frequency)),
+            ExcitationKind::None => None,
+        };
         let ctl = &model.controller;
         Independent {
             beam: Beam::new(model),
@@ -336,6 +397,11 @@ impl Independent {
             k_phi: g.k_phi,
             r_total,
             inductance: g.inductance,
+            capacitance,
+            coulomb: mech.friction_coulomb,
+            viscous: mech.friction_viscous,
+            smoothing: mech.friction_smoothing,
+            force,
             gen,
             control: ctl.kind == ControllerKind::RangeThreshold,
             threshold: ctl.threshold,
@@ -353,7 +419,17 @@ impl Independent {
         }
     }
 
-    // State layout: [q (n), phi (2), q' (n), phi' (2), I, D_s, D_j, W_a].
+    // State layout: [q (n), phi (2), q' (n), phi' (2), I, q_c, D_s, D_j, W_a,
+    // D_f, W_f]; the slots after phi' are at `2 n + 4 +` the offsets below.
+    const I: usize = 0;
+    const QC: usize = 1;
+    const DS: usize = 2;
+    const DJ: usize = 3;
+    const WA: usize = 4;
+    const DF: usize = 5;
+    const WF: usize = 6;
+    const EXTRA: usize = 7;
+
     fn n(&self) -> usize {
         self.beam.len()
     }
@@ -371,8 +447,37 @@ impl Independent {
     fn dw_a(&self, y: &DVector<f64>) -> f64 {
         y[self.n() + 2 + self.beam.attach]
     }
-    fn current_index(&self) -> usize {
-        2 * self.n() + 4
+    /// Index of one of the slots after `phi'`.
+    fn slot(&self, offset: usize) -> usize {
+        2 * self.n() + 4 + offset
+    }
+
+    /// `q_c / C`, the capacitor voltage (0 without a capacitor).
+    fn capacitor_voltage(&self, y: &DVector<f64>) -> f64 {
+        self.capacitance.map_or(0.0, |c| y[self.slot(Self::QC)] / c)
+    }
+
+    /// The armature current: 0 on an open circuit, the state `I` when
+    /// `L_t > 0`, else the algebraic `-(k_phi omega_g + q_c / C) / (R_t + R)`.
+    fn current(&self, y: &DVector<f64>) -> f64 {
+        match self.r_total {
+            None => 0.0,
+            Some(_) if self.inductance > 0.0 => y[self.slot(Self::I)],
+            Some(r) => -(self.k_phi * self.rates(y)[self.gen] + self.capacitor_voltage(y)) / r,
+        }
+    }
+
+    /// Joint friction torques `tau_i = -(tau_c,i tanh(omega_i / omega_eps) +
+    /// c_i omega_i)` for the joint rates `w = (phi1', phi2')`.
+    fn friction(&self, w: Vector2<f64>) -> Vector2<f64> {
+        Vector2::from_fn(|i, _| {
+            -(self.coulomb[i] * (w[i] / self.smoothing).tanh() + self.viscous[i] * w[i])
+        })
+    }
+
+    /// The harmonic force on `excitation.node` at `t`, N.
+    fn excitation(&self, t: f64) -> f64 {
+        self.force.map_or(0.0, |(f, omega)| f * (omega * t).sin())
     }
 
     /// Time derivative of the state.
@@ -384,7 +489,9 @@ impl Independent {
         let v = y.rows(nx, n);
         let phi = self.phi(y);
         let w = self.rates(y);
-        let current = y[self.current_index()];
+        let current = self.current(y);
+        let tau = self.friction(w);
+        let push = self.excitation(t);
 
         let mut a = DMatrix::<f64>::zeros(nx + 2, nx + 2);
         a.view_mut((0, 0), (n, n)).copy_from(&self.beam.m);
@@ -404,7 +511,10 @@ impl Independent {
         let mut rhs = DVector::<f64>::zeros(nx + 2);
         let beam_force = -(&self.beam.k * q) - (&self.beam.c * v);
         rhs.rows_mut(0, n).copy_from(&beam_force);
-        let mut dyad_force = -self.dyad.velocity_terms(phi[1], w);
+        rhs[self.beam.excited] += push;
+        // generator and friction torques are generalised forces on the joint
+        // coordinates, for the massless arms as much as for the inertial ones
+        let mut dyad_force = -self.dyad.velocity_terms(phi[1], w) + tau;
         dyad_force[self.gen] += self.k_phi * current;
         rhs[n] = dyad_force[0];
         rhs[n + 1] = dyad_force[1];
@@ -419,14 +529,22 @@ impl Independent {
         let mut dy = DVector::<f64>::zeros(y.len());
         dy.rows_mut(0, nx).copy_from(&y.rows(nx, nx));
         dy.rows_mut(nx, nx).copy_from(&sol.rows(0, nx));
-        let i = self.current_index();
         if let Some(r) = self.r_total {
-            dy[i] = -(r * current + self.k_phi * w[self.gen]) / self.inductance;
-            dy[i + 2] = r * current * current;
+            if self.inductance > 0.0 {
+                dy[self.slot(Self::I)] =
+                    -(r * current + self.capacitor_voltage(y) + self.k_phi * w[self.gen])
+                        / self.inductance;
+            }
+            if self.capacitance.is_some() {
+                dy[self.slot(Self::QC)] = current;
+            }
+            dy[self.slot(Self::DJ)] = r * current * current;
         }
-        dy[i + 1] = v.dot(&(&self.beam.c * v));
+        dy[self.slot(Self::DS)] = v.dot(&(&self.beam.c * v));
         // power of the constraint forces -G^T lam, = lam . dg/dt (rheonomic part)
-        dy[i + 3] = l2[1] * lambda.dot(&self.dyad.arm_direction(phi));
+        dy[self.slot(Self::WA)] = l2[1] * lambda.dot(&self.dyad.arm_direction(phi));
+        dy[self.slot(Self::DF)] = -tau.dot(&w);
+        dy[self.slot(Self::WF)] = push * v[self.beam.excited];
         dy
     }
 
@@ -467,7 +585,7 @@ impl Independent {
     /// The assembled initial state (MODEL.md section 6).
     fn initial_state(&self) -> DVector<f64> {
         let n = self.n();
-        let mut y = DVector::<f64>::zeros(2 * n + 8);
+        let mut y = DVector::<f64>::zeros(2 * n + 4 + Self::EXTRA);
         y.rows_mut(0, n).copy_from(&self.beam.q0);
         let d = self.dyad.target(self.w_a(&y));
         let (l1, l2) = (self.l1, self.arm0.length);
@@ -506,11 +624,13 @@ impl Independent {
         let v = y.rows(n + 2, n);
         let w = self.rates(y);
         let phi = self.phi(y);
-        let i = y[self.current_index()];
+        let i = self.current(y);
+        let qc = y[self.slot(Self::QC)];
         0.5 * v.dot(&(&self.beam.m * v))
             + 0.5 * q.dot(&(&self.beam.k * q))
             + 0.5 * w.dot(&(self.dyad.mass(phi[1]) * w))
             + 0.5 * self.inductance * i * i
+            + 0.5 * qc * self.capacitor_voltage(y)
     }
 
     fn beam_energy(&self, y: &DVector<f64>) -> f64 {
@@ -532,11 +652,12 @@ impl Independent {
     /// Simulate with fixed RK4 steps of at most `h`.
     fn run(&self, h: f64) -> Series {
         let n = self.n();
-        let i_cur = self.current_index();
         let mut arm = self.arm0;
         let mut y = self.initial_state();
         let mut t = 0.0;
         let e0 = self.energy(&y);
+        let mut balance = Vec::new();
+        let mut work_peak = 0.0f64;
         let mut out = Series {
             min_margin: f64::INFINITY,
             decision_slack: f64::INFINITY,
@@ -650,16 +771,30 @@ impl Independent {
             let phi = self.phi(&y);
             let g = self.dyad.end(phi, l2[0]) - self.dyad.target(self.w_a(&y));
             out.residual = out.residual.max(g.norm());
-            let balance = e0 - self.energy(&y) - y[i_cur + 1] - y[i_cur + 2] + y[i_cur + 3];
-            out.audit = out.audit.max(balance.abs() / e0);
+            let e = self.energy(&y);
+            let [ds, dj, wa, df, wf] =
+                [Self::DS, Self::DJ, Self::WA, Self::DF, Self::WF].map(|k| y[self.slot(k)]);
+            balance.push(e0 - e - ds - dj - df + wa + wf);
+            out.joule_loss = dj;
+            out.friction_loss = df;
+            out.excitation_work = wf;
+            work_peak = work_peak.max(wf.abs());
             out.t.push(t);
             out.w_attach.push(self.w_a(&y));
             out.phi1.push(phi[0]);
             out.phi2.push(phi[1]);
-            out.current.push(y[i_cur]);
+            out.current.push(self.current(&y));
             out.l2.push(l2[0]);
             out.beam_energy.push(self.beam_energy(&y));
+            out.energy.push(e);
         }
+        // MODEL.md section 10: relative to E(0), or to max |W_f| + max E from rest
+        let scale = if e0 > 0.0 {
+            e0
+        } else {
+            work_peak + max_abs(&out.energy)
+        };
+        out.audit = max_abs(&balance) / scale;
         out
     }
 }
