@@ -54,6 +54,18 @@
 //! `q_c^2 / (2 C)`, so the formulation audits its own energy balance
 //! `E(0) - E(t) - D_s - D_j - D_f + W_a + W_f` (relative to `E(0)`, or to
 //! `max |W_f| + max E` from rest) before it is compared with the crate.
+//!
+//! # Comparisons
+//!
+//! Every case compares `w_a` on the output grid relative to its peak, the
+//! joint angles relative to their ranges, the current and the beam energy
+//! relative to their peaks, all against MODEL.md section 6's 1e-4. The
+//! section 10 cases, at the default large initial amplitude where they
+//! start released, also compare the summary's `joule_loss_j`,
+//! `friction_loss_j` and `excitation_work_j` (relative to the audit's energy
+//! scale), `steady_amplitude_m` (relative to max |w_a|) and
+//! `decay_rate_energy`, all computed here from this side's series by the
+//! page's definitions.
 
 use nalgebra::{DMatrix, DVector, Matrix2, Vector2};
 use std::f64::consts::PI;
@@ -297,6 +309,8 @@ struct Series {
     /// Largest |E(0) - E(t) - D_s - D_j - D_f + W_a + W_f| on the grid,
     /// relative to E(0), or to max |W_f| + max E when E(0) = 0.
     audit: f64,
+    /// The denominator of `audit`, J.
+    audit_scale: f64,
     /// Joule loss `D_j` at the end, J.
     joule_loss: f64,
     /// Friction loss `D_f` at the end, J.
@@ -795,6 +809,7 @@ impl Independent {
             work_peak + max_abs(&out.energy)
         };
         out.audit = max_abs(&balance) / scale;
+        out.audit_scale = scale;
         out
     }
 }
@@ -862,6 +877,107 @@ fn assert_close(name: &str, d: [f64; 6]) {
     let labels = ["w_a", "phi1", "phi2", "current", "beam_energy"];
     for (label, v) in labels.iter().zip(d) {
         assert!(v < 1e-4, "{name}: {label} deviates by {v:.3e} (relative)");
+    }
+}
+
+/// MODEL.md section 7's `decay_rate_energy`: `-0.5 *` the least-squares
+/// slope of `ln E_b` over the output times up to the last one at which
+/// `E_b >= 1e-6 E_b(0)`; `None` when the beam starts at rest (section 10).
+fn decay_rate_energy(t: &[f64], beam_energy: &[f64]) -> Option<f64> {
+    let e0 = beam_energy[0];
+    if e0 <= 0.0 {
+        return None;
+    }
+    let end = beam_energy.iter().rposition(|&e| e >= 1e-6 * e0).unwrap() + 1;
+    let (x, y): (Vec<f64>, Vec<f64>) = (0..end).map(|k| (t[k], beam_energy[k].ln())).unzip();
+    let n = end as f64;
+    let (mx, my) = (x.iter().sum::<f64>() / n, y.iter().sum::<f64>() / n);
+    let sxy: f64 = x.iter().zip(&y).map(|(a, b)| (a - mx) * (b - my)).sum();
+    let sxx: f64 = x.iter().map(|a| (a - mx) * (a - mx)).sum();
+    Some(-0.5 * sxy / sxx)
+}
+
+/// MODEL.md section 10's `steady_amplitude_m`: half the peak-to-peak of `w_a`
+/// over the output times in the last `window` of the run (both ends included).
+fn steady_amplitude(t: &[f64], w_attach: &[f64], window: f64) -> f64 {
+    let start = t[t.len() - 1] - window - 1e-9;
+    let tail: Vec<f64> = t
+        .iter()
+        .zip(w_attach)
+        .filter(|(tk, _)| **tk >= start)
+        .map(|(_, w)| *w)
+        .collect();
+    0.5 * range(&tail)
+}
+
+/// Deviations of the section 10 outputs of the run summary from this
+/// formulation's: `D_j`, `D_f` and `W_f` relative to the energy scale of the
+/// audit (`E(0)`, or `max |W_f| + max E` from rest) and to their own size,
+/// the steady amplitude relative to `max |w_a|` (the scale of the `w_a`
+/// criterion), and the energy decay rate relative to its value.
+struct Extras {
+    /// `(label, crate, ours, |crate - ours| / scale, |crate - ours| / |ours|)`.
+    losses: Vec<(&'static str, f64, f64, f64, f64)>,
+    steady_amplitude: f64,
+    decay_rate: f64,
+}
+
+/// The crate's summary against this formulation's series: `E(0)` must be
+/// the same, and a beam that starts at rest must have no decay rates and no
+/// settling time (MODEL.md section 10).
+fn compare_extras(name: &str, model: &Model, ours: &Series, run: &vamp::Run) -> Extras {
+    let sum = &run.summary;
+    if ours.beam_energy[0] == 0.0 {
+        assert!(
+            sum.decay_rate_envelope.is_none() && sum.settling_time.is_none(),
+            "{name}: from rest, envelope rate {:?} and settling time {:?} must be null",
+            sum.decay_rate_envelope,
+            sum.settling_time
+        );
+    }
+    let e0 = ours.energy[0];
+    let scale = ours.audit_scale;
+    assert!(
+        (sum.initial_energy_j - e0).abs() <= 1e-9 * scale,
+        "{name}: E(0) {} against {e0}",
+        sum.initial_energy_j
+    );
+    let losses: Vec<_> = [
+        ("joule_loss", sum.joule_loss_j, ours.joule_loss),
+        ("friction_loss", sum.friction_loss_j, ours.friction_loss),
+        (
+            "excitation_work",
+            sum.excitation_work_j,
+            ours.excitation_work,
+        ),
+    ]
+    .into_iter()
+    .map(|(label, a, b)| {
+        let d = (a - b).abs();
+        (label, a, b, d / scale, d / b.abs().max(1e-300))
+    })
+    .collect();
+    let window = model.excitation.steady_window;
+    let steady = steady_amplitude(&ours.t, &ours.w_attach, window);
+    let steady_dev = (sum.steady_amplitude_m - steady).abs() / max_abs(&ours.w_attach);
+    let rate = decay_rate_energy(&ours.t, &ours.beam_energy);
+    let rate_dev = match (rate, sum.decay_rate_energy) {
+        (Some(a), Some(b)) => (a - b).abs() / a.abs(),
+        (None, None) => 0.0,
+        (a, b) => panic!("{name}: decay rate {b:?} against {a:?}"),
+    };
+    for (label, a, b, ds, dr) in losses.iter().filter(|l| l.2 != 0.0) {
+        eprintln!("{name}: {label} {a:.6e} J (ours {b:.6e}): {ds:.2e} of the energy scale, {dr:.2e} of itself");
+    }
+    eprintln!(
+        "{name}: steady amplitude {:.6e} m (ours {steady:.6e}): {steady_dev:.2e}; \
+         decay rate {:?} (ours {rate:?}): {rate_dev:.2e}",
+        sum.steady_amplitude_m, sum.decay_rate_energy
+    );
+    Extras {
+        losses,
+        steady_amplitude: steady_dev,
+        decay_rate: rate_dev,
     }
 }
 
@@ -981,6 +1097,261 @@ fn tight_tolerance_converges_to_independent_solution() {
         assert!(
             v < lim,
             "{label} deviates by {v:.3e} (relative), limit {lim:.0e}"
+        );
+    }
+}
+
+/// Capacitor, friction at both joints (with a wider smoothing than the
+/// default) and a harmonic force at once, with the generator at the elbow.
+const ALL_EXTENSIONS: [&str; 8] = [
+    "generator.joint=2",
+    "generator.capacitance=0.05",
+    "mechanism.friction_coulomb=[0.002, 0.001]",
+    "mechanism.friction_viscous=[0.002, 0.001]",
+    "mechanism.friction_smoothing=0.05",
+    "excitation.kind=harmonic",
+    "excitation.amplitude=0.3",
+    "excitation.steady_window=1.0",
+];
+
+/// The series circuit tuned to the first beam mode (MODEL.md section 10's
+/// first reference row), where the circuit and the beam exchange energy.
+const TUNED_CIRCUIT: [&str; 3] = [
+    "generator.capacitance=7.6179e-3",
+    "generator.inductance=0.5",
+    "generator.resistance=2.0",
+];
+
+/// Coulomb friction at the elbow only: the least step-converged case of
+/// this formulation (the regularised law turns over within 0.01 rad/s).
+const ELBOW_COULOMB: [&str; 1] = ["mechanism.friction_coulomb=[0.0, 0.002]"];
+
+/// `sets` preceded by a `simulation.duration` override.
+fn with_duration<'a>(duration: &'a str, sets: &[&'a str]) -> Vec<&'a str> {
+    let mut all = vec![duration];
+    all.extend_from_slice(sets);
+    all
+}
+
+/// Limit on the section 10 outputs of the summary: `D_j`, `D_f` and `W_f`
+/// relative to the audit's energy scale, the steady amplitude relative to
+/// max |w_a| and the energy decay rate relative to itself. It is the series'
+/// MODEL.md section 6 criterion (`assert_close`), which a trajectory error of
+/// that size carries into these integrals and fits. This side's own step
+/// error on the same cases is at most 2.1e-8 in `w_a` and 1.4e-9 of `E(0)` in
+/// the losses (`extensions_are_step_converged`), so a miss is the crate's.
+const EXTRAS_LIMIT: f64 = 1e-4;
+
+/// Compare the crate with this formulation on `case` with `sets`: the series
+/// (`assert_close`) and the section 10 outputs of the summary.
+fn check_extension(name: &str, case: &str, sets: &[&str]) {
+    let m = model(case, sets);
+    let (d, ours, run) = compare(name, &m);
+    let x = compare_extras(name, &m, &ours, &run);
+    assert_close(name, d);
+    for (label, a, b, ds, _) in &x.losses {
+        assert!(
+            *ds < EXTRAS_LIMIT,
+            "{name}: {label} {a:.6e} against {b:.6e} J, {ds:.3e} of the energy scale"
+        );
+    }
+    assert!(
+        x.steady_amplitude < EXTRAS_LIMIT,
+        "{name}: steady amplitude deviates by {:.3e} of max |w_a|",
+        x.steady_amplitude
+    );
+    assert!(
+        x.decay_rate < EXTRAS_LIMIT,
+        "{name}: decay rate deviates by {:.3e} (relative)",
+        x.decay_rate
+    );
+}
+
+/// A series capacitor with the default inductance: `q_c` and `I` both states.
+#[test]
+fn series_capacitor_matches() {
+    check_extension(
+        "capacitor",
+        "inertial-resistor",
+        &["simulation.duration=2.5", "generator.capacitance=0.05"],
+    );
+}
+
+/// The tuned circuit with massless arms: the largest effect of the
+/// circuit on the beam among these cases.
+#[test]
+fn tuned_series_circuit_with_inertia_free_dyad_matches() {
+    check_extension(
+        "tuned-circuit",
+        "inertia-free-resistor",
+        &with_duration("simulation.duration=2.5", &TUNED_CIRCUIT),
+    );
+}
+
+/// `L = 0`: the current is algebraic and `q_c` is the only circuit state.
+#[test]
+fn capacitor_with_algebraic_current_matches() {
+    check_extension(
+        "capacitor-L0",
+        "inertial-resistor",
+        &[
+            "simulation.duration=2.5",
+            "generator.inductance=0.0",
+            "generator.capacitance=0.05",
+        ],
+    );
+}
+
+/// Coulomb and viscous friction at both joints of the inertial dyad.
+#[test]
+fn joint_friction_matches() {
+    check_extension(
+        "friction",
+        "inertial-resistor",
+        &[
+            "simulation.duration=2.5",
+            "mechanism.friction_coulomb=[0.002, 0.001]",
+            "mechanism.friction_viscous=[0.002, 0.001]",
+        ],
+    );
+}
+
+/// Friction on a joint of the massless dyad that carries no generator: its
+/// torque reaches the beam only through the closure.
+#[test]
+fn coulomb_friction_at_elbow_of_inertia_free_dyad_matches() {
+    check_extension(
+        "friction-inertia-free",
+        "inertia-free-resistor",
+        &with_duration("simulation.duration=2.5", &ELBOW_COULOMB),
+    );
+}
+
+/// The force from rest: `E(0) = 0`, so the audit and the losses are relative
+/// to `max |W_f| + max E` and the decay rates and settling time are null.
+#[test]
+fn harmonic_force_from_rest_matches() {
+    check_extension(
+        "harmonic-from-rest",
+        "inertial-resistor",
+        &[
+            "simulation.duration=3.0",
+            "initial.w_attach=0.0",
+            "excitation.kind=harmonic",
+            "excitation.amplitude=0.5",
+            "excitation.steady_window=1.0",
+        ],
+    );
+}
+
+/// A force away from the attachment node, between the first and second
+/// modes, on a released beam: free and forced response together.
+#[test]
+fn harmonic_force_on_released_beam_matches() {
+    check_extension(
+        "harmonic-released",
+        "inertia-free-resistor",
+        &[
+            "simulation.duration=2.5",
+            "excitation.kind=harmonic",
+            "excitation.node=8",
+            "excitation.frequency=7.0",
+            "excitation.amplitude=0.3",
+            "excitation.steady_window=1.0",
+        ],
+    );
+}
+
+/// Every extension at once, with the generator on the relative joint.
+#[test]
+fn all_extensions_with_generator_at_elbow_match() {
+    check_extension(
+        "all-extensions",
+        "inertial-resistor",
+        &with_duration("simulation.duration=2.5", &ALL_EXTENSIONS),
+    );
+}
+
+/// Halving the step changes this side at least 100x less than the
+/// comparisons' limits (1e-4), so that a failed comparison is the crate's
+/// deviation. The elbow Coulomb case is the loosest: 2.1e-8 in `w_a`,
+/// 1.8e-7 in the current and 1.4e-9 of `E(0)` in `D_j`.
+#[test]
+fn extensions_are_step_converged() {
+    for (name, case, sets) in [
+        ("all-extensions", "inertial-resistor", &ALL_EXTENSIONS[..]),
+        (
+            "friction-inertia-free",
+            "inertia-free-resistor",
+            &ELBOW_COULOMB[..],
+        ),
+        ("tuned-circuit", "inertia-free-resistor", &TUNED_CIRCUIT[..]),
+    ] {
+        let m = model(case, &with_duration("simulation.duration=0.5", sets));
+        let ind = Independent::new(&m);
+        let a = ind.run(H);
+        let b = ind.run(H / 2.0);
+        let dw = deviation(&a.w_attach, &b.w_attach, max_abs(&b.w_attach));
+        let di = deviation(&a.current, &b.current, max_abs(&b.current));
+        let dl = [
+            a.joule_loss - b.joule_loss,
+            a.friction_loss - b.friction_loss,
+            a.excitation_work - b.excitation_work,
+        ]
+        .map(|x| x.abs() / b.audit_scale);
+        eprintln!(
+            "{name} step halving: w_a {dw:.2e}, current {di:.2e}, D_j {:.2e}, D_f {:.2e}, W_f {:.2e}",
+            dl[0], dl[1], dl[2]
+        );
+        assert!(
+            dw < 1e-7 && di < 1e-6,
+            "{name}: w_a {dw:.3e}, current {di:.3e}"
+        );
+        assert!(dl.iter().all(|x| *x < 1e-8), "{name}: losses {dl:?}");
+    }
+}
+
+/// As for the controlled run: at a 100x tighter tolerance the crate's
+/// deviation on the section 10 cases shrinks to this side's own step error
+/// (the elbow Coulomb case stops at it), so what remains at the default
+/// tolerance is the crate's integration error, not another reading of
+/// MODEL.md.
+#[test]
+fn tight_tolerance_converges_on_extensions() {
+    for (name, case, sets) in [
+        ("all-extensions", "inertial-resistor", &ALL_EXTENSIONS[..]),
+        ("tuned-circuit", "inertia-free-resistor", &TUNED_CIRCUIT[..]),
+        (
+            "friction-inertia-free",
+            "inertia-free-resistor",
+            &ELBOW_COULOMB[..],
+        ),
+    ] {
+        let mut sets = with_duration("simulation.duration=1.0", sets);
+        sets.push("solver.tolerance=1e-9");
+        let m = model(case, &sets);
+        let name = format!("{name}, tolerance 1e-9");
+        let (d, ours, run) = compare(&name, &m);
+        let x = compare_extras(&name, &m, &ours, &run);
+        let labels = ["w_a", "phi1", "phi2", "current", "beam_energy"];
+        let limits = [1e-7, 1e-7, 1e-7, 1e-6, 1e-6];
+        for ((label, v), lim) in labels.iter().zip(d).zip(limits) {
+            assert!(
+                v < lim,
+                "{name}: {label} deviates by {v:.3e} (relative), limit {lim:.0e}"
+            );
+        }
+        for (label, _, _, ds, _) in &x.losses {
+            assert!(
+                *ds < 1e-9,
+                "{name}: {label} deviates by {ds:.3e} of the energy scale"
+            );
+        }
+        assert!(
+            x.steady_amplitude < 1e-7 && x.decay_rate < 1e-7,
+            "{name}: steady amplitude {:.3e}, decay rate {:.3e}",
+            x.steady_amplitude,
+            x.decay_rate
         );
     }
 }
