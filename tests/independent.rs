@@ -1126,6 +1126,10 @@ const TUNED_CIRCUIT: [&str; 3] = [
 /// this formulation (the regularised law turns over within 0.01 rad/s).
 const ELBOW_COULOMB: [&str; 1] = ["mechanism.friction_coulomb=[0.0, 0.002]"];
 
+/// No external resistor and no inductance: the algebraic current with no
+/// capacitor term, `I = -k_phi omega / R_t`, the heaviest electrical damping.
+const SHORT_CIRCUIT: [&str; 2] = ["generator.resistance=0.0", "generator.inductance=0.0"];
+
 /// `sets` preceded by a `simulation.duration` override.
 fn with_duration<'a>(duration: &'a str, sets: &[&'a str]) -> Vec<&'a str> {
     let mut all = vec![duration];
@@ -1199,6 +1203,16 @@ fn capacitor_with_algebraic_current_matches() {
             "generator.inductance=0.0",
             "generator.capacitance=0.05",
         ],
+    );
+}
+
+/// The short-circuited generator without inductance.
+#[test]
+fn short_circuit_with_algebraic_current_matches() {
+    check_extension(
+        "short-circuit-L0",
+        "inertial-resistor",
+        &with_duration("simulation.duration=2.0", &SHORT_CIRCUIT),
     );
 }
 
@@ -1286,6 +1300,7 @@ fn extensions_are_step_converged() {
             &ELBOW_COULOMB[..],
         ),
         ("tuned-circuit", "inertia-free-resistor", &TUNED_CIRCUIT[..]),
+        ("short-circuit-L0", "inertial-resistor", &SHORT_CIRCUIT[..]),
     ] {
         let m = model(case, &with_duration("simulation.duration=0.5", sets));
         let ind = Independent::new(&m);
