@@ -152,6 +152,25 @@ fn every_beam_key_matches_the_full_model() {
                 "excitation.frequency=7.0",
             ],
         ),
+        (
+            "harmonic-at-mode-5-from-rest",
+            &[
+                "excitation.kind=\"harmonic\"",
+                "excitation.amplitude=0.3",
+                "excitation.frequency=64.3",
+                "initial.w_attach=0.0",
+            ],
+        ),
+        (
+            "harmonic-at-mode-3-elsewhere",
+            &[
+                "excitation.kind=\"harmonic\"",
+                "excitation.amplitude=0.5",
+                "excitation.node=8",
+                "excitation.frequency=22.7",
+                "initial.w_attach=0.0",
+            ],
+        ),
         ("gravity", &["simulation.gravity=9.81"]),
         (
             "clamped-free",
@@ -185,9 +204,17 @@ fn every_beam_key_matches_the_full_model() {
     for base in ["inertial-resistor", "inertia-free-control"] {
         for (label, set) in sets {
             if base == "inertia-free-control"
-                && ["gear", "harmonic-from-rest", "force-elsewhere"].contains(label)
+                && [
+                    "gear",
+                    "harmonic-from-rest",
+                    "harmonic-at-mode-5-from-rest",
+                    "harmonic-at-mode-3-elsewhere",
+                    "force-elsewhere",
+                ]
+                .contains(label)
             {
-                // the gear has no arm to control. From rest, the first
+                // the gear has no arm to control. From rest (the forced
+                // runs at modes 3 and 5 start from rest too), the first
                 // joint-1 extrema are round-off; released by a force away
                 // from the attachment, they are the ripple of the element
                 // modes the reduction leaves out. Either way the controller

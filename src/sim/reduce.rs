@@ -31,6 +31,14 @@ pub const MODES: usize = 3;
 /// Share of a load's static attachment displacement that the truncated
 /// modes may carry.
 pub const TRUNCATION: f64 = 1.5e-4;
+/// Every loaded mode below this multiple of a harmonic force's frequency
+/// is kept: a truncated mode then responds to the force at most
+/// `1 / (1 - 1/5^2) = 1.04` times its static share, which the static
+/// correction carries, where a mode near the force's frequency is
+/// amplified up to `1 / (2 zeta)` times and must be kept (a force at the
+/// bare beam's fifth mode, 64 Hz, from rest: 1.3e-3 of the peak `w_a` with
+/// three modes, 4e-6 with this cover).
+pub const FORCED_COVER: f64 = 5.0;
 
 /// A reduced beam: its modes as combinations of the full model's modes.
 #[derive(Debug, Clone)]
@@ -72,14 +80,17 @@ impl Reduction {
 /// mass `added_mass` at rest, loaded at coordinates whose modal loads are
 /// `loads` (zero vectors are ignored). The basis: the static shape of a
 /// force at the attachment, the lowest `modes` modes of the beam carrying
-/// the added mass, and the static shapes of the loads. When the basis would
-/// be as large as the beam, the beam is returned unreduced (its own modes).
+/// the added mass (and every one of them whose circular frequency is below
+/// `cover`, rad/s: a harmonic force's band), and the static shapes of the
+/// loads. When the basis would be as large as the beam, the beam is
+/// returned unreduced (its own modes).
 pub fn reduce(
     omega: &[f64],
     u: &[f64],
     added_mass: f64,
     loads: &[&[f64]],
     modes: usize,
+    cover: f64,
 ) -> Reduction {
     let n = omega.len();
     let identity = || Reduction {
@@ -115,7 +126,11 @@ pub fn reduce(
     // leaves to the static correction alone
     let modes = {
         let phis: Vec<DVector<f64>> = order.iter().map(|&i| modal(i)).collect();
-        let mut keep = modes.min(n - 1);
+        let below = order
+            .iter()
+            .filter(|&&i| eig.eigenvalues[i].max(0.0).sqrt() < cover)
+            .count();
+        let mut keep = modes.max(below).min(n - 1);
         for v in loads.iter().copied().chain(std::iter::once(u)) {
             if v.iter().all(|x| *x == 0.0) {
                 continue;

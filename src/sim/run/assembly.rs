@@ -7,7 +7,7 @@ use crate::control::{self, Controller};
 use crate::model::beam::Beam;
 use crate::model::generator::Generator;
 use crate::model::mechanism::{Friction, Transmission};
-use crate::sim::reduce::{reduce, Reduction, MODES};
+use crate::sim::reduce::{reduce, Reduction, FORCED_COVER, MODES};
 use crate::sim::system::{Coupled, Forcing};
 
 /// The assembled model: beam, transmission, generator and the initial state.
@@ -138,12 +138,14 @@ fn assemble_as(
         ReductionKind::None => None,
         ReductionKind::Modal => {
             let ue = forcing.as_ref().map_or(&[][..], |f| &f.ue[..]);
+            let cover = forcing.as_ref().map_or(0.0, |f| FORCED_COVER * f.omega);
             Some(reduce(
                 &beam.omega,
                 &u,
                 rest_added_mass(&transmission, &generator, x_a, m.l2, w0),
                 &[&uf, ue, &fg],
                 MODES,
+                cover,
             ))
         }
     };
