@@ -70,6 +70,16 @@ fn compare(name: &str, m: &Model) -> (Gap, Run, Run) {
     for (p, q) in fs.ramp_starts.iter().zip(&rs.ramp_starts) {
         assert!((p - q).abs() < 1e-4, "{name}: ramp at {p} vs {q}");
     }
+    // the reduced run is held to the full model's step control: the
+    // states it leaves out count in the error norm as exact, so it takes
+    // no more steps than the full model (it took 8 to 19 % more when its
+    // norm averaged over its own few states only)
+    assert!(
+        fs.steps as f64 <= 1.03 * rs.steps as f64 + 5.0,
+        "{name}: {} reduced steps against {} full",
+        fs.steps,
+        rs.steps
+    );
     if let (Some(p), Some(q)) = (fs.limit_time, rs.limit_time) {
         assert!((p - q).abs() < 1e-3, "{name}: limit at {p} vs {q}");
     }

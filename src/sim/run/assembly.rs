@@ -179,7 +179,7 @@ fn assemble_as(
     let n = omega.len();
     let phi1_0 = placement.phi[0];
     let controller = make(model, phi1_0);
-    let system = Coupled::new(
+    let mut system = Coupled::new(
         &omega,
         damp,
         u,
@@ -192,6 +192,9 @@ fn assemble_as(
         g,
         controller,
     );
+    // a reduced run is held to the full model's error norm (its left-out
+    // modes count as exact states)
+    system.truncated_states = 2 * (beam.omega.len() - n);
     let mut y0 = vec![0.0; system.layout.len];
     for k in 0..n {
         y0[k] = force * unit[k];

@@ -70,6 +70,10 @@ pub struct Coupled {
     pub gravity: f64,
     pub controller: Box<dyn Controller>,
     scale: Vec<f64>,
+    /// Beam states of the full model that a reduced one leaves out: they
+    /// count in the RMS error norm as states without error, so that a
+    /// reduced run is held to the full model's step control.
+    pub(crate) truncated_states: usize,
     jac: JacobianParts,
 }
 
@@ -123,6 +127,7 @@ impl Coupled {
             gravity,
             controller,
             scale: vec![1.0; layout.len],
+            truncated_states: 0,
             jac: JacobianParts::new(n, nb, nz),
         }
     }

@@ -94,9 +94,12 @@ impl StiffSystem for Coupled {
 
     /// The friction and excitation quadratures stay zero when those are
     /// off; leaving them out keeps the step sequence of a model without
-    /// them exactly as it was before they existed.
+    /// them exactly as it was before they existed. A reduced beam counts
+    /// the full model's left-out modal states as states without error, so
+    /// that it takes the full model's steps (its own few states alone made
+    /// the RMS norm larger, and its runs 8 to 19 % longer).
     fn error_states(&self) -> usize {
-        self.layout.len
+        self.layout.len + self.truncated_states
             - usize::from(!self.friction.is_active())
             - usize::from(self.forcing.is_none())
     }
