@@ -19,6 +19,9 @@ fn reduced(m: &Model) -> Model {
 
 struct Gap {
     w: f64,
+    /// The current's largest difference relative to its peak (not held:
+    /// it carries the ripple of the element modes the reduction leaves out).
+    current: f64,
     decay_energy: f64,
     decay_envelope: f64,
 }
@@ -42,8 +45,19 @@ fn compare(name: &str, m: &Model) -> (Gap, Run, Run) {
         .iter()
         .zip(&b.w_attach)
         .fold(0.0f64, |x, (p, q)| x.max((p - q).abs()));
+    let current_peak = b.current.iter().fold(0.0f64, |x, v| x.max(v.abs()));
+    let current_dev = a
+        .current
+        .iter()
+        .zip(&b.current)
+        .fold(0.0f64, |x, (p, q)| x.max((p - q).abs()));
     let gap = Gap {
         w: dev / peak.max(1e-300),
+        current: if current_peak > 0.0 {
+            current_dev / current_peak
+        } else {
+            0.0
+        },
         decay_energy: rel(
             fast.summary.decay_rate_energy,
             reference.summary.decay_rate_energy,
@@ -84,8 +98,8 @@ fn compare(name: &str, m: &Model) -> (Gap, Run, Run) {
         assert!((p - q).abs() < 1e-3, "{name}: limit at {p} vs {q}");
     }
     println!(
-        "{name:28} w {:.2e}  decay {:.1e} / {:.1e}  steps {} vs {}",
-        gap.w, gap.decay_energy, gap.decay_envelope, fs.steps, rs.steps
+        "{name:28} w {:.2e}  decay {:.1e} / {:.1e}  current {:.1e}  steps {} vs {}",
+        gap.w, gap.decay_energy, gap.decay_envelope, gap.current, fs.steps, rs.steps
     );
     (gap, fast, reference)
 }

@@ -29,8 +29,11 @@ use nalgebra::{DMatrix, DVector, SymmetricEigen};
 /// Fewest modes of the loaded beam kept.
 pub const MODES: usize = 3;
 /// Share of a load's static attachment displacement that the truncated
-/// modes may carry.
-pub const TRUNCATION: f64 = 1.5e-4;
+/// modes may carry. Their free vibration from the initial shape is what
+/// the reduction loses: at 1.5e-4 it put `w_a` off by up to 8.5e-5 of its
+/// peak (next to MODEL.md's 1e-4) and the current by 7e-3; at 5e-5, by
+/// 1.6e-5 and 1.5e-3, for 4 to 11 % more instructions.
+pub const TRUNCATION: f64 = 5.0e-5;
 /// Every loaded mode below this multiple of a harmonic force's frequency
 /// is kept: a truncated mode then responds to the force at most
 /// `1 / (1 - 1/5^2) = 1.04` times its static share, which the static
