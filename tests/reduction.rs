@@ -3,7 +3,8 @@
 //! cases, the geometries of `studies/geometries.toml` and every model key
 //! that changes what the beam carries: the attachment displacement to
 //! MODEL.md's 1e-4 of its peak, the decay rates, the status, the arm-length
-//! decisions, and the reduced run's own energy audit.
+//! decisions, the reduced run's own energy audit, and its step count (held
+//! to the full model's, under the same error norm).
 
 use std::path::Path;
 use vamp::cases::{case, CASES};
