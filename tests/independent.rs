@@ -39,10 +39,29 @@
 //!   reach the beam through the multipliers with no separate formulation.
 //! * Harmonic force (MODEL.md section 10): `F sin(2 pi f t)` is added to the
 //!   generalised force of the `w` of `excitation.node`, from `t = 0`.
+//! * Gravity (`simulation.gravity = g`, in `-y`; vamp's README, "What is
+//!   simulated"): the beam's weight is the consistent nodal load vector
+//!   `f_g` of a uniform load `-rho A g` per unit length on every element
+//!   (`q h / 2, q h^2 / 12, q h / 2, -q h^2 / 12` on `(w1, theta1, w2,
+//!   theta2)`), restricted to the free coordinates and added to the beam's
+//!   generalised forces. Arm `i`'s weight `-m_i g` at its mass centre acts on
+//!   the joint coordinates as `-d V_d / d phi`, `V_d = g (m_1 y_c1 + m_2
+//!   y_c2)` (nothing for the massless dyad; the generator has no mass). The
+//!   initial state stays MODEL.md section 6's (the static deflection under the
+//!   releasing force alone), so with gravity the beam also sags from there.
+//!   The potentials `-f_g . q` and `V_d` are part of the total energy, whose
+//!   zero is the undeformed beam with the arms' mass centres at the pivot's
+//!   height. The level is a convention that no trajectory and no energy
+//!   difference sees; it does set the audit's scale `|E(0)|`, and it is the
+//!   level of the crate's `initial_energy_j` (this side's `E(0)` with `y_c`
+//!   from the beam axis is larger by exactly `(m_1 + m_2) g y_O`).
 //! * Integration: classical fixed-step RK4. After every step the angles are
 //!   projected back onto the position constraint (Newton on `phi` with `q`
 //!   held) and the joint rates onto the velocity constraint, so the closure
-//!   residual stays at round-off level.
+//!   residual stays at round-off level. A step that takes the reach margin
+//!   below `simulation.limit_tolerance` is cut where the margin meets it
+//!   (bisection on the step length) and the run stops there (MODEL.md
+//!   section 3's limit), with the losses and works of the span it ran.
 //! * Control (MODEL.md section 5): joint-1 extrema are located by regula
 //!   falsi on the step length, the decision rule and the cycloidal ramp are
 //!   implemented as the page states them; ramp ends are step boundaries.
@@ -52,8 +71,9 @@
 //! of the force `W_f = int f w'_node dt` are integrated alongside, and the
 //! total energy includes the inductor's `L I^2 / 2` and the capacitor's
 //! `q_c^2 / (2 C)`, so the formulation audits its own energy balance
-//! `E(0) - E(t) - D_s - D_j - D_f + W_a + W_f` (relative to `E(0)`, or to
-//! `max |W_f| + max E` from rest) before it is compared with the crate.
+//! `E(0) - E(t) - D_s - D_j - D_f + W_a + W_f` (relative to `|E(0)|`, or to
+//! `max |W_f| + max E` from rest) before it is compared with the crate. With
+//! gravity `E` holds the weights' potentials and `E(0)` may be negative.
 //!
 //! # Comparisons
 //!
@@ -65,7 +85,9 @@
 //! `friction_loss_j` and `excitation_work_j` (relative to the audit's energy
 //! scale), `steady_amplitude_m` (relative to max |w_a|) and
 //! `decay_rate_energy`, all computed here from this side's series by the
-//! page's definitions.
+//! page's definitions. The gravity cases compare the same, `E(0)` with the
+//! weights' potentials included; where the weight drives the dyad into its
+//! limit, they compare the limit time and the series up to it.
 
 use nalgebra::{DMatrix, DVector, Matrix2, Vector2};
 use std::f64::consts::PI;
@@ -86,6 +108,9 @@ struct Beam {
     excited: usize,
     /// Undamped circular frequencies of the bare beam, ascending.
     omega: Vec<f64>,
+    /// Consistent nodal loads of the beam's weight `-rho A g` per unit
+    /// length on the free coordinates, N and N m (zero without gravity).
+    weight: DVector<f64>,
 }
 
 impl Beam {
@@ -108,10 +133,21 @@ impl Beam {
             [-12.0, -6.0 * h, 12.0, -6.0 * h],
             [6.0 * h, 2.0 * h * h, -6.0 * h, 4.0 * h * h],
         ];
+        // the work-equivalent loads of a uniform load per unit length on
+        // one element, on (w1, theta1, w2, theta2)
+        let load = -b.density * b.area * model.simulation.gravity;
+        let fe = [
+            load * h / 2.0,
+            load * h * h / 12.0,
+            load * h / 2.0,
+            -load * h * h / 12.0,
+        ];
         let mut m_full = DMatrix::<f64>::zeros(nd, nd);
         let mut k_full = DMatrix::<f64>::zeros(nd, nd);
+        let mut f_full = DVector::<f64>::zeros(nd);
         for e in 0..ne {
             for i in 0..4 {
+                f_full[2 * e + i] += fe[i];
                 for j in 0..4 {
                     m_full[(2 * e + i, 2 * e + j)] += mu * me[i][j];
                     k_full[(2 * e + i, 2 * e + j)] += ei * ke[i][j];
@@ -134,6 +170,7 @@ impl Beam {
         let nf = free.len();
         let m = DMatrix::from_fn(nf, nf, |i, j| m_full[(free[i], free[j])]);
         let k = DMatrix::from_fn(nf, nf, |i, j| k_full[(free[i], free[j])]);
+        let weight = DVector::from_fn(nf, |i, _| f_full[free[i]]);
         let w_index = |node: usize| {
             free.iter()
                 .position(|&d| d == 2 * (node - 1))
@@ -175,6 +212,7 @@ impl Beam {
             q0,
             excited,
             omega,
+            weight,
         }
     }
 
@@ -195,6 +233,8 @@ struct Dyad {
     offset: f64,
     /// `y` of `O`.
     height: f64,
+    /// `g`, acting in `-y`.
+    gravity: f64,
 }
 
 impl Dyad {
@@ -214,6 +254,30 @@ impl Dyad {
     fn velocity_terms(&self, phi2: f64, w: Vector2<f64>) -> Vector2<f64> {
         let hs = self.m[1] * self.l1 * self.c[1] * phi2.sin();
         Vector2::new(-hs * (2.0 * w[0] * w[1] + w[1] * w[1]), hs * w[0] * w[0])
+    }
+
+    /// Potential of the arms' weights, `g (m_1 y_c1 + m_2 y_c2)`, with the
+    /// mass centres' `y` measured from the pivot's height (a constant away
+    /// from the frame of MODEL.md section 1; the level is a convention).
+    fn potential(&self, phi: Vector2<f64>) -> f64 {
+        let [m1, m2] = self.m;
+        let [c1, c2] = self.c;
+        let y1 = c1 * phi[0].sin();
+        let y2 = self.l1 * phi[0].sin() + c2 * (phi[0] + phi[1]).sin();
+        self.gravity * (m1 * y1 + m2 * y2)
+    }
+
+    /// The arms' weights as generalised forces on the joint coordinates,
+    /// `-d potential / d phi`.
+    fn weight_forces(&self, phi: Vector2<f64>) -> Vector2<f64> {
+        let [m1, m2] = self.m;
+        let [c1, c2] = self.c;
+        let tip = m2 * c2 * (phi[0] + phi[1]).cos();
+        let g = self.gravity;
+        Vector2::new(
+            -g * ((m1 * c1 + m2 * self.l1) * phi[0].cos() + tip),
+            -g * tip,
+        )
     }
 
     /// `P - O`.
@@ -311,7 +375,8 @@ struct Series {
     audit: f64,
     /// The denominator of `audit`, J.
     audit_scale: f64,
-    /// Joule loss `D_j` at the end, J.
+    /// Joule loss `D_j` at the end (at the limit time for a run that stopped
+    /// there), J; likewise the next two.
     joule_loss: f64,
     /// Friction loss `D_f` at the end, J.
     friction_loss: f64,
@@ -320,6 +385,9 @@ struct Series {
     /// Largest closure residual |P - (x_a, w_a)| on the grid, m.
     residual: f64,
     min_margin: f64,
+    /// When the reach margin fell to `simulation.limit_tolerance`, s (the
+    /// run stops there, MODEL.md section 3).
+    limit_time: Option<f64>,
     ramp_starts: Vec<f64>,
     /// Smallest slack of the reach-margin condition over the decisions that
     /// passed the other two conditions, m (how close a decision came to flipping).
@@ -362,10 +430,6 @@ struct Independent {
 impl Independent {
     fn new(model: &Model) -> Independent {
         assert_eq!(
-            model.simulation.gravity, 0.0,
-            "gravity is not modelled here"
-        );
-        assert_eq!(
             model.mechanism.kind,
             MechanismKind::Dyad,
             "only the dyad is modelled here"
@@ -405,6 +469,7 @@ impl Independent {
                 rotor,
                 offset: mech.pivot_offset,
                 height: mech.pivot_height,
+                gravity: model.simulation.gravity,
             },
             l1: mech.l1,
             elbow_right: mech.elbow == Elbow::Right,
@@ -523,12 +588,13 @@ impl Independent {
         a[(self.beam.attach, nx + 1)] = -1.0;
 
         let mut rhs = DVector::<f64>::zeros(nx + 2);
-        let beam_force = -(&self.beam.k * q) - (&self.beam.c * v);
+        let beam_force = &self.beam.weight - (&self.beam.k * q) - (&self.beam.c * v);
         rhs.rows_mut(0, n).copy_from(&beam_force);
         rhs[self.beam.excited] += push;
         // generator and friction torques are generalised forces on the joint
         // coordinates, for the massless arms as much as for the inertial ones
-        let mut dyad_force = -self.dyad.velocity_terms(phi[1], w) + tau;
+        let mut dyad_force =
+            -self.dyad.velocity_terms(phi[1], w) + tau + self.dyad.weight_forces(phi);
         dyad_force[self.gen] += self.k_phi * current;
         rhs[n] = dyad_force[0];
         rhs[n + 1] = dyad_force[1];
@@ -645,6 +711,8 @@ impl Independent {
             + 0.5 * w.dot(&(self.dyad.mass(phi[1]) * w))
             + 0.5 * self.inductance * i * i
             + 0.5 * qc * self.capacitor_voltage(y)
+            - self.beam.weight.dot(&q)
+            + self.dyad.potential(phi)
     }
 
     fn beam_energy(&self, y: &DVector<f64>) -> f64 {
@@ -684,7 +752,7 @@ impl Independent {
         let phi1_rate = |y: &DVector<f64>| y[2 * n + 2];
 
         let n_out = (self.duration / self.output_step * (1.0 + 1e-12)).floor() as usize + 1;
-        for k in 0..n_out {
+        'run: for k in 0..n_out {
             let t_out = k as f64 * self.output_step;
             while t < t_out - 1e-12 {
                 let stop = match arm.ramp_end() {
@@ -695,6 +763,30 @@ impl Independent {
                 let hh = (stop - t) / steps;
                 let mut y1 = self.step(t, &y, hh, &arm);
                 let mut t1 = if steps == 1.0 { stop } else { t + hh };
+                let below = |y: &DVector<f64>, t: f64| {
+                    self.reach_margin(y, arm.at(t)[0]) - self.limit_tolerance
+                };
+                if below(&y1, t1) < 0.0 {
+                    // bisection on the step length for margin = tolerance
+                    let (mut a, mut b) = (0.0, t1 - t);
+                    while b - a > 1e-13 {
+                        let c = 0.5 * (a + b);
+                        if below(&self.step(t, &y, c, &arm), t + c) < 0.0 {
+                            b = c;
+                        } else {
+                            a = c;
+                        }
+                    }
+                    let tau = 0.5 * (a + b);
+                    // the losses and works of the span the run covered
+                    let y = self.step(t, &y, tau, &arm);
+                    out.joule_loss = y[self.slot(Self::DJ)];
+                    out.friction_loss = y[self.slot(Self::DF)];
+                    out.excitation_work = y[self.slot(Self::WF)];
+                    out.limit_time = Some(t + tau);
+                    out.min_margin = self.limit_tolerance;
+                    break 'run;
+                }
                 let s1 = phi1_rate(&y1).signum();
                 let mut extremum = false;
                 if self.control && last_sign != 0.0 && s1 == -last_sign {
@@ -752,10 +844,6 @@ impl Independent {
                 peaks[last] = peaks[last].max(r);
                 let l2 = arm.at(t)[0];
                 out.min_margin = out.min_margin.min(self.reach_margin(&y, l2));
-                assert!(
-                    out.min_margin >= self.limit_tolerance,
-                    "hit the hard limit at t = {t}"
-                );
                 if extremum {
                     last_sign = -last_sign;
                     extrema.push((t, y[n]));
@@ -802,9 +890,11 @@ impl Independent {
             out.beam_energy.push(self.beam_energy(&y));
             out.energy.push(e);
         }
-        // MODEL.md section 10: relative to E(0), or to max |W_f| + max E from rest
-        let scale = if e0 > 0.0 {
-            e0
+        // MODEL.md section 10: relative to E(0), or to max |W_f| + max E from
+        // rest; with gravity E(0) holds the weight's potential and may be
+        // negative, so the scale is |E(0)|
+        let scale = if e0 != 0.0 {
+            e0.abs()
         } else {
             work_peak + max_abs(&out.energy)
         };
@@ -844,6 +934,15 @@ fn compare(name: &str, model: &Model) -> ([f64; 6], Series, vamp::Run) {
     let run = vamp::sim::simulate(model).expect("crate simulation");
     assert_eq!(run.summary.status, vamp::Status::Ok, "{name}: crate status");
     let ours = Independent::new(model).run(H);
+    assert_eq!(ours.limit_time, None, "{name}: this side hit the limit");
+    let d = deviations(name, &ours, &run);
+    (d, ours, run)
+}
+
+/// The relative deviations of `compare` between the two runs, on their
+/// common output grid, after this side's own checks (closure residual and
+/// energy audit).
+fn deviations(name: &str, ours: &Series, run: &vamp::Run) -> [f64; 6] {
     let s = &run.series;
     assert_eq!(s.t.len(), ours.t.len(), "{name}: output grid length");
     assert!(deviation(&s.t, &ours.t, 1.0) < 1e-12, "{name}: output grid");
@@ -870,7 +969,7 @@ fn compare(name: &str, model: &Model) -> ([f64; 6], Series, vamp::Run) {
          own audit {:.1e}, residual {:.1e} m, min margin {:.4e} m",
         d[0], d[1], d[2], d[3], d[4], d[5], ours.audit, ours.residual, ours.min_margin
     );
-    (d, ours, run)
+    d
 }
 
 fn assert_close(name: &str, d: [f64; 6]) {
@@ -1151,7 +1250,13 @@ const EXTRAS_LIMIT: f64 = 1e-4;
 fn check_extension(name: &str, case: &str, sets: &[&str]) {
     let m = model(case, sets);
     let (d, ours, run) = compare(name, &m);
-    let x = compare_extras(name, &m, &ours, &run);
+    check_series_and_extras(name, &m, d, &ours, &run);
+}
+
+/// `assert_close` on the series deviations `d` and `EXTRAS_LIMIT` on the
+/// summary's section 10 outputs, `E(0)` included.
+fn check_series_and_extras(name: &str, m: &Model, d: [f64; 6], ours: &Series, run: &vamp::Run) {
+    let x = compare_extras(name, m, ours, run);
     assert_close(name, d);
     for (label, a, b, ds, _) in &x.losses {
         assert!(
