@@ -1475,3 +1475,146 @@ fn tight_tolerance_converges_on_extensions() {
         );
     }
 }
+
+/// Earth's gravity. Released from `w_a = -0.02` m at the default geometry,
+/// the beam falls towards its sag of about -0.04 m and the weight drives the
+/// dyad into its extended singularity within 0.15 s
+/// (`gravity_drives_dyad_into_limit_at_the_same_time`), so the runs that go
+/// the distance lower the pivot: 7 cm lower leaves the inertial dyad a least
+/// margin of 22 mm, 4 cm lower the massless one 6 mm.
+const GRAVITY: &str = "simulation.gravity=9.81";
+
+/// The gravity cases that run their course: (name, case, overrides).
+const GRAVITY_CASES: [(&str, &str, &[&str]); 3] = [
+    (
+        "gravity-inertial",
+        "inertial-resistor",
+        &[GRAVITY, "mechanism.pivot_height=0.33"],
+    ),
+    (
+        "gravity-joint-2-offset",
+        "inertial-resistor",
+        &[
+            GRAVITY,
+            "generator.joint=2",
+            "mechanism.pivot_offset=0.05",
+            "mechanism.pivot_height=0.30",
+        ],
+    ),
+    (
+        "gravity-inertia-free",
+        "inertia-free-resistor",
+        &[GRAVITY, "mechanism.pivot_height=0.36"],
+    ),
+];
+
+/// The weight's effect on `w_a`: the largest difference between this side's
+/// `w_a` and the crate's run of the same model without gravity, relative to
+/// max |w_a|. A test that sees gravity must find it far above the 1e-4 the
+/// comparisons allow.
+fn sag(case: &str, sets: &[&str], ours: &Series) -> f64 {
+    let without: Vec<&str> = sets.iter().copied().filter(|s| *s != GRAVITY).collect();
+    let run = vamp::sim::simulate(&model(case, &without)).expect("crate simulation");
+    deviation(
+        &run.series.w_attach,
+        &ours.w_attach,
+        max_abs(&ours.w_attach),
+    )
+}
+
+/// Gravity on the inertial and the massless dyad, the generator on either
+/// joint: the series, `E(0)` (with the weight's potential) and the section
+/// 10 outputs against `assert_close` and `EXTRAS_LIMIT`, and the weight's
+/// effect on `w_a` far above those limits.
+#[test]
+fn gravity_matches() {
+    for (name, case, sets) in GRAVITY_CASES {
+        let m = model(case, &with_duration("simulation.duration=2.5", sets));
+        let (d, ours, run) = compare(name, &m);
+        check_series_and_extras(name, &m, d, &ours, &run);
+        let sag = sag(case, &with_duration("simulation.duration=2.5", sets), &ours);
+        eprintln!(
+            "{name}: E(0) {:.9e} J (ours {:.9e}), E_b(0) {:.6e} J; gravity moves w_a by {sag:.3} of max |w_a|",
+            run.summary.initial_energy_j, ours.energy[0], ours.beam_energy[0]
+        );
+        assert!(sag > 0.5, "{name}: gravity moves w_a by only {sag:.3e}");
+    }
+}
+
+/// At the default geometry the weight pulls the released beam past the
+/// dyad's reach: both sides stop at the limit, at the same time and with
+/// the same series up to it. A limit time off by `dt` moves `w_a` by about
+/// `|w_a'| dt`, so MODEL.md section 6's 1e-4 of max |w_a| at the speed of
+/// the last output interval bounds `dt`.
+#[test]
+fn gravity_drives_dyad_into_limit_at_the_same_time() {
+    for (name, sets) in [
+        ("gravity-limit", &[GRAVITY][..]),
+        (
+            "gravity-limit-joint-2-offset",
+            &[GRAVITY, "generator.joint=2", "mechanism.pivot_offset=0.05"],
+        ),
+    ] {
+        let m = model("inertial-resistor", sets);
+        let run = vamp::sim::simulate(&m).expect("crate simulation");
+        assert_eq!(
+            run.summary.status,
+            vamp::Status::Limit,
+            "{name}: crate status"
+        );
+        let ours = Independent::new(&m).run(H);
+        let (a, b) = (
+            ours.limit_time.expect("this side's limit"),
+            run.summary.limit_time.unwrap(),
+        );
+        let k = ours.t.len() - 1;
+        let speed = (ours.w_attach[k] - ours.w_attach[k - 1]).abs() / (ours.t[k] - ours.t[k - 1]);
+        let bound = 1e-4 * max_abs(&ours.w_attach) / speed;
+        eprintln!(
+            "{name}: limit at {b:.12} s (ours {a:.12}), {:.2e} s against {bound:.2e} s",
+            (a - b).abs()
+        );
+        assert!((a - b).abs() < bound, "{name}: limit at {b} against {a}");
+        let d = deviations(name, &ours, &run);
+        check_series_and_extras(name, &m, d, &ours, &run);
+    }
+}
+
+/// With gravity, halving the step changes this side at least 100x less than
+/// the comparisons' limits, and the limit time far less than its bound.
+#[test]
+fn gravity_is_step_converged() {
+    for (name, case, sets) in GRAVITY_CASES {
+        let m = model(case, &with_duration("simulation.duration=0.5", sets));
+        let ind = Independent::new(&m);
+        let a = ind.run(H);
+        let b = ind.run(H / 2.0);
+        let dw = deviation(&a.w_attach, &b.w_attach, max_abs(&b.w_attach));
+        let di = deviation(&a.current, &b.current, max_abs(&b.current));
+        let de = (a.energy[0] - b.energy[0]).abs() / b.audit_scale;
+        let dj = (a.joule_loss - b.joule_loss).abs() / b.audit_scale;
+        eprintln!(
+            "{name} step halving: w_a {dw:.2e}, current {di:.2e}, D_j {dj:.2e}; audit {:.1e}",
+            b.audit
+        );
+        assert!(
+            dw < 1e-7 && di < 1e-6,
+            "{name}: w_a {dw:.3e}, current {di:.3e}"
+        );
+        assert!(
+            de == 0.0 && dj < 1e-8,
+            "{name}: E(0) {de:.3e}, D_j {dj:.3e}"
+        );
+    }
+    let m = model("inertial-resistor", &[GRAVITY]);
+    let ind = Independent::new(&m);
+    let (a, b) = (
+        ind.run(H).limit_time.unwrap(),
+        ind.run(H / 2.0).limit_time.unwrap(),
+    );
+    eprintln!(
+        "gravity-limit step halving: limit time {:.2e} s",
+        (a - b).abs()
+    );
+    assert!((a - b).abs() < 1e-9, "limit time {a} against {b}");
+}
