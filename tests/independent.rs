@@ -1163,15 +1163,36 @@ fn range_threshold_control_matches() {
     assert!(d[5] < 1e-7, "l2 deviates by {:.3e} m", d[5]);
 }
 
+/// This side at the steps `H` and `H / 2` on one model, with the changes of
+/// `w_a` and of the current relative to their peaks: its own step error.
+struct Halving {
+    coarse: Series,
+    fine: Series,
+    w: f64,
+    current: f64,
+}
+
+fn halve_step(m: &Model) -> Halving {
+    let ind = Independent::new(m);
+    let coarse = ind.run(H);
+    let fine = ind.run(H / 2.0);
+    let w = deviation(&coarse.w_attach, &fine.w_attach, max_abs(&fine.w_attach));
+    let current = deviation(&coarse.current, &fine.current, max_abs(&fine.current));
+    Halving {
+        coarse,
+        fine,
+        w,
+        current,
+    }
+}
+
 #[test]
 fn own_solution_is_step_converged() {
     // MODEL.md section 6 criterion, applied far more strictly to this side.
     let m = model("inertia-free-resistor", &["simulation.duration=0.5"]);
-    let ind = Independent::new(&m);
-    let a = ind.run(H);
-    let b = ind.run(H / 2.0);
-    let dw = deviation(&a.w_attach, &b.w_attach, max_abs(&b.w_attach));
-    let di = deviation(&a.current, &b.current, max_abs(&b.current));
+    let Halving {
+        w: dw, current: di, ..
+    } = halve_step(&m);
     eprintln!("step halving: w_a {dw:.2e}, current {di:.2e}");
     assert!(dw < 1e-9 && di < 1e-7, "w_a {dw:.3e}, current {di:.3e}");
 }
@@ -1408,11 +1429,12 @@ fn extensions_are_step_converged() {
         ("short-circuit-L0", "inertial-resistor", &SHORT_CIRCUIT[..]),
     ] {
         let m = model(case, &with_duration("simulation.duration=0.5", sets));
-        let ind = Independent::new(&m);
-        let a = ind.run(H);
-        let b = ind.run(H / 2.0);
-        let dw = deviation(&a.w_attach, &b.w_attach, max_abs(&b.w_attach));
-        let di = deviation(&a.current, &b.current, max_abs(&b.current));
+        let Halving {
+            coarse: a,
+            fine: b,
+            w: dw,
+            current: di,
+        } = halve_step(&m);
         let dl = [
             a.joule_loss - b.joule_loss,
             a.friction_loss - b.friction_loss,
@@ -1586,11 +1608,12 @@ fn gravity_drives_dyad_into_limit_at_the_same_time() {
 fn gravity_is_step_converged() {
     for (name, case, sets) in GRAVITY_CASES {
         let m = model(case, &with_duration("simulation.duration=0.5", sets));
-        let ind = Independent::new(&m);
-        let a = ind.run(H);
-        let b = ind.run(H / 2.0);
-        let dw = deviation(&a.w_attach, &b.w_attach, max_abs(&b.w_attach));
-        let di = deviation(&a.current, &b.current, max_abs(&b.current));
+        let Halving {
+            coarse: a,
+            fine: b,
+            w: dw,
+            current: di,
+        } = halve_step(&m);
         let de = (a.energy[0] - b.energy[0]).abs() / b.audit_scale;
         let dj = (a.joule_loss - b.joule_loss).abs() / b.audit_scale;
         eprintln!(

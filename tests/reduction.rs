@@ -40,18 +40,16 @@ fn compare(name: &str, m: &Model) -> (Gap, Run, Run) {
     let reference = simulate(&full(m)).unwrap();
     let (a, b) = (&fast.series, &reference.series);
     assert_eq!(a.len(), b.len(), "{name}: rows");
-    let peak = b.w_attach.iter().fold(0.0f64, |x, v| x.max(v.abs()));
-    let dev = a
-        .w_attach
-        .iter()
-        .zip(&b.w_attach)
-        .fold(0.0f64, |x, (p, q)| x.max((p - q).abs()));
-    let current_peak = b.current.iter().fold(0.0f64, |x, v| x.max(v.abs()));
-    let current_dev = a
-        .current
-        .iter()
-        .zip(&b.current)
-        .fold(0.0f64, |x, (p, q)| x.max((p - q).abs()));
+    let peak_of = |v: &[f64]| v.iter().fold(0.0f64, |x, v| x.max(v.abs()));
+    let gap_of = |p: &[f64], q: &[f64]| {
+        p.iter()
+            .zip(q)
+            .fold(0.0f64, |x, (p, q)| x.max((p - q).abs()))
+    };
+    let peak = peak_of(&b.w_attach);
+    let dev = gap_of(&a.w_attach, &b.w_attach);
+    let current_peak = peak_of(&b.current);
+    let current_dev = gap_of(&a.current, &b.current);
     let gap = Gap {
         w: dev / peak.max(1e-300),
         current: if current_peak > 0.0 {
