@@ -1,10 +1,11 @@
 //! Run one paper case and print its scores: the smallest use of the library.
 //!
-//! `cargo run --release --example paper_case -- inertial-control [REPEATS] [KEY=VALUE ...]`
+//! `cargo run --release --example paper_case -- inertial-control [REPEATS] [KEY=VALUE ...] [--scores-only]`
 //!
 //! Any `KEY=VALUE` overrides a model key, as `vamp simulate --set` does (for
 //! example `solver.reduction="modal"`); REPEATS runs the case that many
-//! times (for timing) and reports the last.
+//! times (for timing) and reports the last; `--scores-only` runs it as a
+//! study does (`RunOptions::scores_only`).
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -14,19 +15,22 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .unwrap_or_else(|| "inertial-control".into());
     let mut repeats = 1;
     let mut sets: Vec<&str> = Vec::new();
+    let mut opts = vamp::sim::RunOptions::default();
     for a in args.iter().skip(1) {
-        if a.contains('=') {
+        if a == "--scores-only" {
+            opts.scores_only = true;
+        } else if a.contains('=') {
             sets.push(a);
         } else {
-            repeats = a
-                .parse()
-                .map_err(|_| format!("`{a}` is neither a repeat count nor KEY=VALUE"))?;
+            repeats = a.parse().map_err(|_| {
+                format!("`{a}` is neither a repeat count, KEY=VALUE nor --scores-only")
+            })?;
         }
     }
     let model = vamp::cases::case(&name)?.with_overrides(&sets)?;
-    let mut run = vamp::simulate(&model)?;
+    let mut run = vamp::sim::simulate_with(&model, opts)?;
     for _ in 1..repeats {
-        run = vamp::simulate(&model)?;
+        run = vamp::sim::simulate_with(&model, opts)?;
     }
     let s = &run.summary;
     println!(

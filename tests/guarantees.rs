@@ -167,6 +167,7 @@ fn a_wall_clock_timeout_is_its_own_status_counted_apart_and_never_journaled() {
         &m,
         vamp::sim::RunOptions {
             wall_limit_s: Some(1e-12),
+            ..Default::default()
         },
     )
     .unwrap();

@@ -254,3 +254,73 @@ fn zero_inductance_and_gravity_keep_the_audit_closed() {
         );
     }
 }
+
+/// A scores-only run (what a study asks for) skips the series columns no
+/// score reads, and nothing else: its summary and the columns it keeps are
+/// those of the full run to the last bit, on the paper cases and on runs
+/// that take the other paths (the gear, a ramp under gravity to the limit,
+/// a tuned circuit, friction, a harmonic force, the reduced beam).
+#[test]
+fn a_scores_only_run_gives_the_full_runs_summary_bit_for_bit() {
+    use vamp::sim::{simulate_with, RunOptions};
+    let mut models: Vec<(String, Model)> = CASES
+        .iter()
+        .map(|c| (c.name.to_string(), case(c.name).unwrap()))
+        .collect();
+    let variants: [(&str, &[&str]); 6] = [
+        ("inertia-free-resistor", &["mechanism.kind=gear"]),
+        ("inertial-control", &["simulation.gravity=9.81"]),
+        ("inertia-free-resistor", &["generator.capacitance=0.02"]),
+        (
+            "inertial-resistor",
+            &["mechanism.friction_coulomb=[0.002, 0.003]"],
+        ),
+        (
+            "inertia-free-resistor",
+            &[
+                "excitation.kind=harmonic",
+                "excitation.amplitude=0.5",
+                "excitation.frequency=2.0",
+                "excitation.steady_window=2",
+            ],
+        ),
+        ("inertial-control", &["solver.reduction=\"modal\""]),
+    ];
+    for (base, sets) in variants {
+        let m = case(base).unwrap().with_overrides(sets).unwrap();
+        models.push((format!("{base} {sets:?}"), m));
+    }
+    let mut limit_seen = false;
+    for (name, m) in &models {
+        let full = simulate_with(m, RunOptions::default()).unwrap();
+        let lean = simulate_with(
+            m,
+            RunOptions {
+                scores_only: true,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        let (mut a, mut b) = (full.summary.clone(), lean.summary.clone());
+        a.wall_time_s = 0.0;
+        b.wall_time_s = 0.0;
+        assert_eq!(a, b, "{name}: summaries differ");
+        limit_seen |= a.status == Status::Limit;
+        let (f, l) = (&full.series, &lean.series);
+        assert_eq!(f.t, l.t, "{name}");
+        assert_eq!(f.w_attach, l.w_attach, "{name}");
+        assert_eq!(f.current, l.current, "{name}");
+        assert_eq!(f.beam_energy, l.beam_energy, "{name}");
+        assert!(
+            l.phi1.is_empty() && l.phi2.is_empty() && l.l2.is_empty() && l.reach_margin.is_empty()
+        );
+        assert_eq!(
+            f.phi1.len(),
+            f.len(),
+            "{name}: the full run keeps every column"
+        );
+        // the missing columns read NaN, never a panic
+        assert!(l.row(l.len() - 1)[2].is_nan());
+    }
+    assert!(limit_seen, "one variant should stop at the hard limit");
+}

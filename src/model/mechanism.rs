@@ -29,12 +29,25 @@ pub enum Transmission {
 /// Where the transmission is at one instant.
 #[derive(Debug, Clone, Copy)]
 pub struct Placement {
-    /// Joint angles (phi1, phi2), rad; the gear's shaft angle and zero.
-    pub phi: V2,
+    /// The gear's shaft angle and zero, rad (unused for the dyad, whose
+    /// angles [`Placement::phi`] takes from its pose).
+    pub shaft: V2,
     /// |P - O|, m (zero for the gear).
     pub reach: f64,
     /// The dyad's pose (None for the gear).
     pub pose: Option<Pose>,
+}
+
+impl Placement {
+    /// Joint angles (phi1, phi2), rad; the gear's shaft angle and zero.
+    /// Formed on request: their two `atan2` are most of an output row's
+    /// cost, and a run that records no angles never needs them.
+    pub fn phi(&self) -> V2 {
+        match &self.pose {
+            Some(pose) => [pose.phi1(), pose.phi2()],
+            None => self.shaft,
+        }
+    }
 }
 
 /// Reach-margin motion and joint-1 motion at one instant, from `w_a` and its rate.
@@ -79,13 +92,13 @@ impl Transmission {
             Transmission::Dyad(d) => {
                 let pose = d.pose(p, l2)?;
                 Ok(Placement {
-                    phi: [pose.phi1(), pose.phi2()],
+                    shaft: [0.0; 2],
                     reach: pose.reach,
                     pose: Some(pose),
                 })
             }
             Transmission::Gear(g) => Ok(Placement {
-                phi: [g.ratio * p[1], 0.0],
+                shaft: [g.ratio * p[1], 0.0],
                 reach: 0.0,
                 pose: None,
             }),

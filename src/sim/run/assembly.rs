@@ -177,7 +177,7 @@ fn assemble_as(
         }
     };
     let n = omega.len();
-    let phi1_0 = placement.phi[0];
+    let phi1_0 = placement.phi()[0];
     let controller = make(model, phi1_0);
     let mut system = Coupled::new(
         &omega,

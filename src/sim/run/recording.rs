@@ -3,6 +3,7 @@
 
 use super::stepper::Driver;
 use crate::control::ArmState;
+use crate::model::mechanism::Placement;
 use crate::sim::system::Probe;
 
 /// What the output grid records of one state.
@@ -16,24 +17,26 @@ pub(super) struct Recorded {
     generator_speed: f64,
     /// Beam energy E_b, J.
     beam: f64,
-    /// rad
-    phi: [f64; 2],
+    /// Where the transmission is (None where the arms cannot reach).
+    placement: Option<Placement>,
 }
 
 impl Driver {
+    /// Room for every row of the columns this run records.
     pub(super) fn reserve(&mut self) {
         let s = &mut self.series;
         for v in [
             &mut s.t,
             &mut s.w_attach,
-            &mut s.phi1,
-            &mut s.phi2,
             &mut s.current,
-            &mut s.l2,
             &mut s.beam_energy,
-            &mut s.reach_margin,
         ] {
             v.reserve(self.n_out);
+        }
+        if !self.scores_only {
+            for v in [&mut s.phi1, &mut s.phi2, &mut s.l2, &mut s.reach_margin] {
+                v.reserve(self.n_out);
+            }
         }
     }
 
@@ -62,14 +65,14 @@ impl Driver {
                 current: it.current,
                 generator_speed: it.generator_speed,
                 beam: eb,
-                phi: it.placement.phi,
+                placement: Some(it.placement),
             },
             Err(_) => Recorded {
                 total: f64::NAN,
                 current: f64::NAN,
                 generator_speed: f64::NAN,
                 beam: eb,
-                phi: [f64::NAN; 2],
+                placement: None,
             },
         }
     }
@@ -99,8 +102,6 @@ impl Driver {
                 self.peak_actuator_power = self.peak_actuator_power.max(it.actuator_power.abs());
             }
         }
-        let tr = &self.system.transmission;
-        let margin = tr.margin(tr.reach([self.system.x_a, pr.w]), arm.l2);
         let current = rec.current;
         self.peak_current = self.peak_current.max(current.abs());
         self.sum_current2 += current * current;
@@ -110,11 +111,16 @@ impl Driver {
         let s = &mut self.series;
         s.t.push(t);
         s.w_attach.push(pr.w);
-        s.phi1.push(rec.phi[0]);
-        s.phi2.push(rec.phi[1]);
         s.current.push(current);
-        s.l2.push(arm.l2);
         s.beam_energy.push(rec.beam);
-        s.reach_margin.push(margin);
+        if !self.scores_only {
+            let tr = &self.system.transmission;
+            let margin = tr.margin(tr.reach([self.system.x_a, pr.w]), arm.l2);
+            let phi = rec.placement.map_or([f64::NAN; 2], |p| p.phi());
+            s.phi1.push(phi[0]);
+            s.phi2.push(phi[1]);
+            s.l2.push(arm.l2);
+            s.reach_margin.push(margin);
+        }
     }
 }

@@ -137,7 +137,8 @@ impl std::fmt::Display for Cause {
     }
 }
 
-/// The uniform output grid, one entry per row of `timeseries.csv`.
+/// The uniform output grid, one entry per row of `timeseries.csv` (a
+/// scores-only run fills `t`, `w_attach`, `current` and `beam_energy` alone).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct TimeSeries {
     /// s
@@ -181,17 +182,19 @@ impl TimeSeries {
         self.t.is_empty()
     }
 
-    /// Row `k` in header order.
+    /// Row `k` in header order; a column that a scores-only run
+    /// ([`RunOptions::scores_only`]) left empty reads NaN.
     pub fn row(&self, k: usize) -> [f64; 8] {
+        let at = |v: &[f64]| v.get(k).copied().unwrap_or(f64::NAN);
         [
             self.t[k],
             self.w_attach[k],
-            self.phi1[k],
-            self.phi2[k],
+            at(&self.phi1),
+            at(&self.phi2),
             self.current[k],
-            self.l2[k],
+            at(&self.l2),
             self.beam_energy[k],
-            self.reach_margin[k],
+            at(&self.reach_margin),
         ]
     }
 }
@@ -293,6 +296,12 @@ pub struct Run {
 pub struct RunOptions {
     /// Stop with status "timeout" after this much wall time, s.
     pub wall_limit_s: Option<f64>,
+    /// Record only the time-series columns that the scores read (`t`,
+    /// `w_attach`, `current`, `beam_energy`) and leave `phi1`, `phi2`, `l2`
+    /// and `reach_margin` empty: the summary is the same to the last bit,
+    /// without the joint angles' two `atan2` per row. For studies, which
+    /// keep only the summary.
+    pub scores_only: bool,
 }
 
 #[cfg(test)]

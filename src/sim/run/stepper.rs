@@ -101,6 +101,8 @@ pub(super) struct Driver {
     /// largest reach since the last joint-1 extremum
     pub(super) reach_peak: f64,
     pub(super) ydense: Vec<f64>,
+    /// record only the columns the scores read ([`RunOptions::scores_only`])
+    pub(super) scores_only: bool,
 }
 
 impl Driver {
@@ -146,6 +148,7 @@ impl Driver {
             phi1_sign: 0.0,
             reach_peak: 0.0,
             ydense: vec![0.0; len],
+            scores_only: false,
             system,
         };
         let y = d.y.clone();
@@ -153,7 +156,6 @@ impl Driver {
         let look = d.look(&d.pr.clone(), 0.0);
         d.min_margin = look.margin;
         d.reach_peak = look.reach;
-        d.reserve();
         d
     }
 
@@ -163,6 +165,8 @@ impl Driver {
     }
 
     pub(super) fn run(&mut self, opts: &RunOptions, start: Instant) {
+        self.scores_only = opts.scores_only;
+        self.reserve();
         let pr = self.pr;
         self.record(0.0, None, &pr);
         self.next_out = 1;

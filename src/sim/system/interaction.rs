@@ -52,7 +52,7 @@ impl Coupled {
                     .pose([self.x_a, pr.w], arm.l2)
                     .map_err(|_| OutsideDomain)?;
                 Placement {
-                    phi: [0.0; 2],
+                    shaft: [0.0; 2],
                     reach: pose.reach,
                     pose: Some(pose),
                 }

@@ -211,6 +211,8 @@ impl<'a> Evaluator<'a> {
         }
         let opts = RunOptions {
             wall_limit_s: Some(spec.evaluation.wall_limit_s),
+            // a study keeps the summary alone
+            scores_only: true,
         };
         let runs: Vec<Result<Summary, String>> = models
             .par_iter()
