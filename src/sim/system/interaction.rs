@@ -7,6 +7,7 @@ use crate::control::ArmState;
 use crate::model::dyad::GeometryError;
 use crate::model::mechanism::{Placement, Transmission};
 use crate::sim::integrator::OutsideDomain;
+use crate::sim::lean::Posed;
 
 impl Coupled {
     /// electrical states; exact in p, in which every output is affine.
@@ -25,14 +26,43 @@ impl Coupled {
         let d_dp = self.p_sensitivity(pr, arm)?;
         dz[0][2] = d_dp[0];
         dz[4][2] = d_dp[1];
+        // the dyad's pose does not move with the rate or the electrical
+        // states, nor its rates with the electrical states: those
+        // differences form them once (the same numbers as whole calls)
+        let dyad = match &self.transmission {
+            Transmission::Dyad(d) => {
+                let posed = Posed::new(d, &self.generator, self.x_a, self.gravity, pr.w, arm)
+                    .ok_or(OutsideDomain)?;
+                let moving = posed.moving(&self.friction, pr.wd, arm);
+                Some((posed, moving))
+            }
+            _ => None,
+        };
         for k in (0..self.jac.nz).filter(|&k| k != 2) {
             let h = 6.0e-6 * typical(k);
             let mut a = *pr;
             let mut b = *pr;
             a.set(k, pr.get(k) + h);
             b.set(k, pr.get(k) - h);
-            let oa = self.outputs(&a, arm)?;
-            let ob = self.outputs(&b, arm)?;
+            let (oa, ob) = match &dyad {
+                Some((posed, moving)) if k >= 3 => {
+                    let gen = &self.generator;
+                    (
+                        posed.outputs(moving, gen, self.s, a.p, a.e, arm),
+                        posed.outputs(moving, gen, self.s, b.p, b.e, arm),
+                    )
+                }
+                Some((posed, _)) if k == 1 => {
+                    let gen = &self.generator;
+                    let ma = posed.moving(&self.friction, a.wd, arm);
+                    let mb = posed.moving(&self.friction, b.wd, arm);
+                    (
+                        posed.outputs(&ma, gen, self.s, a.p, a.e, arm),
+                        posed.outputs(&mb, gen, self.s, b.p, b.e, arm),
+                    )
+                }
+                _ => (self.outputs(&a, arm)?, self.outputs(&b, arm)?),
+            };
             for r in 0..NOUT {
                 dz[r][k] = (oa[r] - ob[r]) / (2.0 * h);
             }
