@@ -232,3 +232,79 @@ impl Coupled {
         ])
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::cases::case;
+    use crate::sim::run::assemble;
+
+    /// The gradient's staged differences (the pose formed once for the
+    /// rate and the electrical states) are whole calls' differences to the
+    /// last bit, for every generator, friction, gravity and a moving arm.
+    #[test]
+    fn staged_gradient_is_the_whole_calls_difference_bit_for_bit() {
+        let sets: [&[&str]; 5] = [
+            &[],
+            &["generator.joint=2", "generator.rotor_inertia=0.01"],
+            &[
+                "mechanism.friction_coulomb=[0.01, 0.002]",
+                "mechanism.friction_viscous=[0.001, 0.003]",
+            ],
+            &[
+                "simulation.gravity=9.81",
+                "generator.capacitance=0.05",
+                "generator.inductance=0.0",
+            ],
+            &["generator.capacitance=0.02"],
+        ];
+        let mut compared = 0;
+        for name in ["inertial-control", "inertia-free-resistor", "inertial-open"] {
+            for set in sets {
+                let m = case(name).unwrap().with_overrides(set).unwrap();
+                let asm = assemble(&m).unwrap();
+                let sys = &asm.system;
+                let mut pr = sys.probe(0.0, &asm.y0);
+                for k in 0..60 {
+                    let x = k as f64 * 0.37;
+                    pr.w = -0.03 + 0.05 * (x.sin() * 0.5 + 0.5);
+                    pr.wd = 0.4 * (1.3 * x).cos();
+                    pr.p = 30.0 * (0.7 * x).sin();
+                    pr.e = [0.2 * (0.9 * x).cos(), 0.01 * x.sin()];
+                    let mut arm = sys.controller.arm(0.0);
+                    if k % 2 == 1 {
+                        arm.l2 -= 0.001;
+                        arm.l2_dot = -0.01 * x.sin();
+                        arm.l2_ddot = 0.3 * x.cos();
+                    }
+                    let Ok(staged) = sys.interaction_gradient(&pr, &arm) else {
+                        assert!(sys.outputs(&pr, &arm).is_err(), "{name} {set:?} {k}");
+                        continue;
+                    };
+                    let typical = |k: usize| match k {
+                        0 => pr.w.abs().max(1e-6),
+                        1 => pr.wd.abs().max(1e-5),
+                        _ => pr.get(k).abs().max(1e-6),
+                    };
+                    for kk in (0..sys.jac.nz).filter(|&kk| kk != 2) {
+                        let h = 6.0e-6 * typical(kk);
+                        let (mut a, mut b) = (pr, pr);
+                        a.set(kk, pr.get(kk) + h);
+                        b.set(kk, pr.get(kk) - h);
+                        let oa = sys.outputs(&a, &arm).unwrap();
+                        let ob = sys.outputs(&b, &arm).unwrap();
+                        for r in 0..super::NOUT {
+                            let whole = (oa[r] - ob[r]) / (2.0 * h);
+                            assert_eq!(
+                                staged[r][kk].to_bits(),
+                                whole.to_bits(),
+                                "{name} {set:?} {k}: output {r}, direction {kk}"
+                            );
+                            compared += 1;
+                        }
+                    }
+                }
+            }
+        }
+        assert!(compared > 5000, "{compared}");
+    }
+}
