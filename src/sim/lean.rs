@@ -276,6 +276,34 @@ pub fn dyad_look(d: &Dyad, x_a: f64, w: f64, w_dot: f64, arm: &ArmState) -> Look
     }
 }
 
+/// States near and far from rest, with the arm held at even indices and
+/// moving at odd ones: the sweep over which the interaction's unit tests
+/// compare two ways of computing the same thing.
+#[cfg(test)]
+pub(crate) fn sample_states(
+    sys: &super::system::Coupled,
+    y0: &[f64],
+    count: usize,
+) -> Vec<(Probe, ArmState)> {
+    let mut pr = sys.probe(0.0, y0);
+    (0..count)
+        .map(|k| {
+            let x = k as f64 * 0.37;
+            pr.w = -0.03 + 0.05 * (x.sin() * 0.5 + 0.5);
+            pr.wd = 0.4 * (1.3 * x).cos();
+            pr.p = 30.0 * (0.7 * x).sin();
+            pr.e = [0.2 * (0.9 * x).cos(), 0.01 * x.sin()];
+            let mut arm = sys.controller.arm(0.0);
+            if k % 2 == 1 {
+                arm.l2 -= 0.001;
+                arm.l2_dot = -0.01 * x.sin();
+                arm.l2_ddot = 0.3 * x.cos();
+            }
+            (pr, arm)
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use crate::cases::case;
@@ -305,19 +333,10 @@ mod tests {
                 let m = case(name).unwrap().with_overrides(set).unwrap();
                 let asm = assemble(&m).unwrap();
                 let sys = &asm.system;
-                let mut pr = sys.probe(0.0, &asm.y0);
-                for k in 0..200 {
-                    let x = k as f64 * 0.37;
-                    pr.w = -0.03 + 0.05 * (x.sin() * 0.5 + 0.5);
-                    pr.wd = 0.4 * (1.3 * x).cos();
-                    pr.p = 30.0 * (0.7 * x).sin();
-                    pr.e = [0.2 * (0.9 * x).cos(), 0.01 * x.sin()];
-                    let mut arm = sys.controller.arm(0.0);
-                    if k % 2 == 1 {
-                        arm.l2 -= 0.001;
-                        arm.l2_dot = -0.01 * x.sin();
-                        arm.l2_ddot = 0.3 * x.cos();
-                    }
+                for (k, (pr, arm)) in super::sample_states(sys, &asm.y0, 200)
+                    .into_iter()
+                    .enumerate()
+                {
                     if let Some(d) = sys.transmission.dyad() {
                         let fast = super::dyad_look(d, sys.x_a, pr.w, pr.wd, &arm);
                         let full = sys.transmission.look(sys.x_a, pr.w, pr.wd, &arm);

@@ -16,12 +16,6 @@ impl Coupled {
         pr: &Probe,
         arm: &ArmState,
     ) -> Result<[[f64; NZ]; NOUT], OutsideDomain> {
-        let typical = |k: usize| match k {
-            0 => pr.w.abs().max(1e-6),
-            1 => pr.wd.abs().max(1e-5),
-            2 => pr.p.abs().max(1e-4),
-            _ => pr.get(k).abs().max(1e-6),
-        };
         let mut dz = [[0.0; NZ]; NOUT];
         let d_dp = self.p_sensitivity(pr, arm)?;
         dz[0][2] = d_dp[0];
@@ -39,7 +33,7 @@ impl Coupled {
             _ => None,
         };
         for k in (0..self.jac.nz).filter(|&k| k != 2) {
-            let h = 6.0e-6 * typical(k);
+            let h = difference_step(pr, k);
             let mut a = *pr;
             let mut b = *pr;
             a.set(k, pr.get(k) + h);
@@ -233,9 +227,22 @@ impl Coupled {
     }
 }
 
+/// The central difference's half step in functional `k` at `pr`: a small
+/// share of its size, floored where it passes through zero.
+fn difference_step(pr: &Probe, k: usize) -> f64 {
+    let typical = match k {
+        0 => pr.w.abs().max(1e-6),
+        1 => pr.wd.abs().max(1e-5),
+        2 => pr.p.abs().max(1e-4),
+        _ => pr.get(k).abs().max(1e-6),
+    };
+    6.0e-6 * typical
+}
+
 #[cfg(test)]
 mod tests {
     use crate::cases::case;
+    use crate::sim::lean::sample_states;
     use crate::sim::run::assemble;
 
     /// The gradient's staged differences (the pose formed once for the
@@ -263,30 +270,13 @@ mod tests {
                 let m = case(name).unwrap().with_overrides(set).unwrap();
                 let asm = assemble(&m).unwrap();
                 let sys = &asm.system;
-                let mut pr = sys.probe(0.0, &asm.y0);
-                for k in 0..60 {
-                    let x = k as f64 * 0.37;
-                    pr.w = -0.03 + 0.05 * (x.sin() * 0.5 + 0.5);
-                    pr.wd = 0.4 * (1.3 * x).cos();
-                    pr.p = 30.0 * (0.7 * x).sin();
-                    pr.e = [0.2 * (0.9 * x).cos(), 0.01 * x.sin()];
-                    let mut arm = sys.controller.arm(0.0);
-                    if k % 2 == 1 {
-                        arm.l2 -= 0.001;
-                        arm.l2_dot = -0.01 * x.sin();
-                        arm.l2_ddot = 0.3 * x.cos();
-                    }
+                for (k, (pr, arm)) in sample_states(sys, &asm.y0, 60).into_iter().enumerate() {
                     let Ok(staged) = sys.interaction_gradient(&pr, &arm) else {
                         assert!(sys.outputs(&pr, &arm).is_err(), "{name} {set:?} {k}");
                         continue;
                     };
-                    let typical = |k: usize| match k {
-                        0 => pr.w.abs().max(1e-6),
-                        1 => pr.wd.abs().max(1e-5),
-                        _ => pr.get(k).abs().max(1e-6),
-                    };
                     for kk in (0..sys.jac.nz).filter(|&kk| kk != 2) {
-                        let h = 6.0e-6 * typical(kk);
+                        let h = super::difference_step(&pr, kk);
                         let (mut a, mut b) = (pr, pr);
                         a.set(kk, pr.get(kk) + h);
                         b.set(kk, pr.get(kk) - h);
