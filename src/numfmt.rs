@@ -3,38 +3,47 @@
 //! `{:e}` (the shortest representation that reads back to the same `f64`,
 //! in scientific notation) costs about as much as the simulation behind a
 //! 10,001-row time series. [`push_exp`] writes the same characters from the
-//! `ryu` crate's shortest digits, several times faster, so files stay
+//! `zmij` crate's shortest digits, several times faster, so files stay
 //! byte-for-byte what they were and every value reads back exactly.
 
-/// Append `v` formatted exactly as `format!("{v:e}")` would.
-pub fn push_exp(out: &mut String, v: f64) {
+/// Append `v` formatted exactly as `format!("{v:e}")` would, as bytes (the
+/// characters are ASCII, so a byte buffer spares the UTF-8 check).
+pub fn push_exp(out: &mut Vec<u8>, v: f64) {
     if !v.is_finite() || v == 0.0 || short_exact(v) {
         // rare: let the standard library spell inf, NaN and signed zeros,
         // and write the numbers whose exact decimal expansion is so short
         // that it may lie half-way between two shortest representations
-        // (the standard library and ryu break such ties differently)
-        use std::fmt::Write as _;
-        write!(out, "{v:e}").expect("write to a String");
+        // (the standard library and a shortest-digits algorithm may break such
+        // ties differently)
+        use std::io::Write as _;
+        write!(out, "{v:e}").expect("write to a Vec");
         return;
     }
-    let mut buf = ryu::Buffer::new();
+    let mut buf = zmij::Buffer::new();
     let s = buf.format_finite(v.abs()).as_bytes();
-    // ryu writes either "ddd.ddd" or "d.ddde[-]xx"
-    let (mantissa, exp) = match s.iter().position(|&c| c == b'e') {
-        Some(i) => (&s[..i], parse_exp(&s[i + 1..])),
+    // zmij writes either "ddd.ddd" (possibly "0.000ddd") or "d[.ddd]e[+-]x",
+    // with one to three exponent digits
+    let n = s.len();
+    let (mantissa, mut e10) = match (3..=5).find(|&k| n > k && s[n - k] == b'e') {
+        Some(k) => (&s[..n - k], parse_exp(&s[n - k + 1..])),
         None => (s, 0),
     };
-    let dot = mantissa
-        .iter()
-        .position(|&c| c == b'.')
-        .unwrap_or(mantissa.len());
-    let (int, frac) = (
-        &mantissa[..dot],
-        mantissa.get(dot + 1..).unwrap_or_default(),
-    );
-    // the significant digits and the decimal exponent of the first one,
-    // written into one buffer: sign, d, '.', up to 16 more digits, 'e', sign
-    // and up to 3 exponent digits fit in 32 bytes
+    let (int, frac) = match mantissa.iter().position(|&c| c == b'.') {
+        Some(p) => (&mantissa[..p], &mantissa[p + 1..]),
+        None => (mantissa, &mantissa[mantissa.len()..]),
+    };
+    // the significant digits: the first, then the rest (two runs)
+    let (head, rest): (&[u8], &[u8]) = if int == b"0" {
+        let z = frac
+            .iter()
+            .position(|&c| c != b'0')
+            .expect("a non-zero value has a non-zero digit");
+        e10 -= z as i32 + 1;
+        (&frac[z..], &[])
+    } else {
+        e10 += int.len() as i32 - 1;
+        (int, frac)
+    };
     let mut o = [0u8; 48];
     let mut len = 0;
     if v < 0.0 {
@@ -42,35 +51,19 @@ pub fn push_exp(out: &mut String, v: f64) {
         len = 1;
     }
     let first = len;
-    let mut e10: i32;
-    match int.iter().position(|&c| c != b'0') {
-        Some(i) => {
-            e10 = (int.len() - i) as i32 - 1 + exp;
-            for &c in int[i..].iter().chain(frac) {
-                o[len] = c;
-                len += 1;
-            }
-        }
-        None => {
-            let i = frac
-                .iter()
-                .position(|&c| c != b'0')
-                .expect("a non-zero value has a non-zero digit");
-            e10 = -(i as i32) - 1 + exp;
-            for &c in &frac[i..] {
-                o[len] = c;
-                len += 1;
-            }
-        }
+    o[len] = head[0];
+    o[len + 1] = b'.';
+    len += 2;
+    for run in [&head[1..], rest] {
+        o[len..len + run.len()].copy_from_slice(run);
+        len += run.len();
     }
-    while len > first + 1 && o[len - 1] == b'0' {
+    // trailing zeros go, and the point with them when no digit follows it
+    while len > first + 2 && o[len - 1] == b'0' {
         len -= 1;
     }
-    if len > first + 1 {
-        // make room for the point after the first digit
-        o.copy_within(first + 1..len, first + 2);
-        o[first + 1] = b'.';
-        len += 1;
+    if o[len - 1] == b'.' {
+        len -= 1;
     }
     o[len] = b'e';
     len += 1;
@@ -79,21 +72,17 @@ pub fn push_exp(out: &mut String, v: f64) {
         len += 1;
         e10 = -e10;
     }
-    let mut ebuf = [0u8; 4];
-    let mut k = ebuf.len();
-    loop {
-        k -= 1;
-        ebuf[k] = b'0' + (e10 % 10) as u8;
-        e10 /= 10;
-        if e10 == 0 {
-            break;
-        }
-    }
-    for &c in &ebuf[k..] {
-        o[len] = c;
+    if e10 >= 100 {
+        o[len] = b'0' + (e10 / 100) as u8;
         len += 1;
     }
-    out.push_str(std::str::from_utf8(&o[..len]).expect("ASCII digits"));
+    if e10 >= 10 {
+        o[len] = b'0' + (e10 / 10 % 10) as u8;
+        len += 1;
+    }
+    o[len] = b'0' + (e10 % 10) as u8;
+    len += 1;
+    out.extend_from_slice(&o[..len]);
 }
 
 /// Whether the exact decimal expansion of a finite non-zero `v` may have as
@@ -117,6 +106,7 @@ fn short_exact(v: f64) -> bool {
 fn parse_exp(s: &[u8]) -> i32 {
     let (neg, digits) = match s.first() {
         Some(b'-') => (true, &s[1..]),
+        Some(b'+') => (false, &s[1..]),
         _ => (false, s),
     };
     let v = digits
@@ -134,8 +124,9 @@ mod tests {
     use super::push_exp;
 
     fn check(v: f64) {
-        let mut s = String::new();
-        push_exp(&mut s, v);
+        let mut b = Vec::new();
+        push_exp(&mut b, v);
+        let s = String::from_utf8(b).expect("ASCII");
         assert_eq!(s, format!("{v:e}"), "bits {:#x}", v.to_bits());
         if v.is_finite() {
             assert_eq!(s.parse::<f64>().unwrap().to_bits(), v.to_bits());

@@ -31,16 +31,17 @@ pub fn write_run(dir: &Path, model: &Model, run: &Run) -> Result<()> {
 pub fn write_series(path: &Path, s: &TimeSeries) -> Result<()> {
     let mut w = files::AtomicFile::create(path)?;
     writeln!(w, "{}", TimeSeries::HEADER.join(","))?;
-    let mut line = String::with_capacity(160);
+    let mut line: Vec<u8> = Vec::with_capacity(160);
     for k in 0..s.len() {
         line.clear();
         for (i, v) in s.row(k).iter().enumerate() {
             if i > 0 {
-                line.push(',');
+                line.push(b',');
             }
             crate::numfmt::push_exp(&mut line, *v);
         }
-        writeln!(w, "{line}")?;
+        line.push(b'\n');
+        w.write_all(&line)?;
     }
     w.commit()
 }
