@@ -27,21 +27,36 @@ pub fn write_run(dir: &Path, model: &Model, run: &Run) -> Result<()> {
     Ok(())
 }
 
-/// Write a time series as CSV with the header of `TimeSeries::HEADER`.
+/// Write a time series as CSV with the header of `TimeSeries::HEADER`. The
+/// rows are formatted in blocks on the rayon pool and written in order (the
+/// shortest round-trip spelling of 10,001 rows costs about two thirds of
+/// the simulation behind them on one thread), so the file is the same
+/// whatever the thread count.
 pub fn write_series(path: &Path, s: &TimeSeries) -> Result<()> {
+    use rayon::prelude::*;
+    /// Rows per block: about 150 kB of text.
+    const BLOCK: usize = 1024;
+    let blocks: Vec<Vec<u8>> = (0..s.len().div_ceil(BLOCK))
+        .into_par_iter()
+        .map(|b| {
+            let rows = b * BLOCK..((b + 1) * BLOCK).min(s.len());
+            let mut text: Vec<u8> = Vec::with_capacity(rows.len() * 160);
+            for k in rows {
+                for (i, v) in s.row(k).iter().enumerate() {
+                    if i > 0 {
+                        text.push(b',');
+                    }
+                    crate::numfmt::push_exp(&mut text, *v);
+                }
+                text.push(b'\n');
+            }
+            text
+        })
+        .collect();
     let mut w = files::AtomicFile::create(path)?;
     writeln!(w, "{}", TimeSeries::HEADER.join(","))?;
-    let mut line: Vec<u8> = Vec::with_capacity(160);
-    for k in 0..s.len() {
-        line.clear();
-        for (i, v) in s.row(k).iter().enumerate() {
-            if i > 0 {
-                line.push(b',');
-            }
-            crate::numfmt::push_exp(&mut line, *v);
-        }
-        line.push(b'\n');
-        w.write_all(&line)?;
+    for text in &blocks {
+        w.write_all(text)?;
     }
     w.commit()
 }

@@ -1,0 +1,105 @@
+//! The whole `vamp simulate` process against the simulation inside it:
+//! each paper case run as a fresh process, its wall time beside the run's
+//! own `wall_time_s` from `summary.json`.
+//!
+//! `cargo build --release && cargo run --release --example process_time -- [DIR] [REPEATS]`
+//!
+//! DIR (default: a fresh folder under the system's temporary one, removed
+//! at the end) receives
+//! the runs' outputs, so it decides the file system the process writes to
+//! (each file is synced before it is renamed into place). Each case runs
+//! REPEATS times (default 9), the cases in turn; the table gives medians,
+//! and the first line the median of `vamp --version`, the cost of starting
+//! a process on this machine.
+
+use std::path::PathBuf;
+use std::process::{Command, Stdio};
+use std::time::Instant;
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let mut args = std::env::args().skip(1);
+    let given = args.next().map(PathBuf::from);
+    if given.as_ref().is_some_and(|d| d.as_os_str().is_empty()) {
+        return Err("DIR is empty: give a folder for the runs' outputs".into());
+    }
+    let dir = given.clone().unwrap_or_else(|| {
+        std::env::temp_dir().join(format!("vamp-process-time-{}", std::process::id()))
+    });
+    let repeats: usize = match args.next() {
+        Some(r) => r
+            .parse()
+            .map_err(|_| format!("REPEATS `{r}` is not a count"))?,
+        None => 9,
+    };
+    if repeats == 0 {
+        return Err("REPEATS must be at least 1".into());
+    }
+    // the vamp binary beside this example's folder (target/release/vamp)
+    let exe = std::env::current_exe()?;
+    let vamp = exe
+        .parent()
+        .and_then(|examples| examples.parent())
+        .map(|release| release.join("vamp"))
+        .filter(|p| p.exists())
+        .ok_or("no vamp binary beside this example: run `cargo build --release` first")?;
+    let timed = |args: &[&str]| -> Result<f64, Box<dyn std::error::Error>> {
+        let start = Instant::now();
+        let status = Command::new(&vamp)
+            .args(args)
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .status()?;
+        let wall = start.elapsed().as_secs_f64();
+        if !status.success() {
+            return Err(format!("vamp {} failed: {status}", args.join(" ")).into());
+        }
+        Ok(wall)
+    };
+    let start_up: Vec<f64> = (0..repeats)
+        .map(|_| timed(&["--version"]))
+        .collect::<Result<_, _>>()?;
+    println!(
+        "process start (vamp --version): {:.2} ms; outputs in {}",
+        median(start_up) * 1e3,
+        dir.display()
+    );
+    println!("| case | whole process, ms | in-process, ms | ratio |");
+    println!("|---|---|---|---|");
+    let names: Vec<&str> = vamp::cases::CASES.iter().map(|c| c.name).collect();
+    let mut rows: Vec<(Vec<f64>, Vec<f64>)> = vec![(Vec::new(), Vec::new()); names.len()];
+    for _ in 0..repeats {
+        for (name, (whole, inner)) in names.iter().zip(rows.iter_mut()) {
+            let out = dir.join(name);
+            let out_s = out.to_string_lossy();
+            whole.push(timed(&["simulate", "--case", name, "--out", &out_s])?);
+            let summary: serde_json::Value =
+                serde_json::from_str(&std::fs::read_to_string(out.join("summary.json"))?)?;
+            let wall = summary["wall_time_s"]
+                .as_f64()
+                .ok_or("summary.json has no wall_time_s")?;
+            inner.push(wall);
+        }
+    }
+    for (name, (whole, inner)) in names.iter().zip(rows) {
+        let ratio = median(whole.iter().zip(&inner).map(|(w, i)| w / i).collect());
+        println!(
+            "| {name} | {:.1} | {:.1} | {ratio:.2} |",
+            median(whole) * 1e3,
+            median(inner) * 1e3
+        );
+    }
+    if given.is_none() {
+        std::fs::remove_dir_all(&dir)?;
+    }
+    Ok(())
+}
