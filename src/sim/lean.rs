@@ -276,6 +276,24 @@ pub fn dyad_look(d: &Dyad, x_a: f64, w: f64, w_dot: f64, arm: &ArmState) -> Look
     }
 }
 
+/// Model variants (`--set` lines) over which the interaction's unit tests
+/// sweep: the default, the rotor at the elbow, joint friction, and gravity
+/// with a capacitor and no inductance. Each test adds its own last one.
+#[cfg(test)]
+pub(crate) const SAMPLE_VARIANTS: [&[&str]; 4] = [
+    &[],
+    &["generator.joint=2", "generator.rotor_inertia=0.01"],
+    &[
+        "mechanism.friction_coulomb=[0.01, 0.002]",
+        "mechanism.friction_viscous=[0.001, 0.003]",
+    ],
+    &[
+        "simulation.gravity=9.81",
+        "generator.capacitance=0.05",
+        "generator.inductance=0.0",
+    ],
+];
+
 /// States near and far from rest, with the arm held at even indices and
 /// moving at odd ones: the sweep over which the interaction's unit tests
 /// compare two ways of computing the same thing.
@@ -314,22 +332,13 @@ mod tests {
     /// states near and far from rest, moving arms and every generator.
     #[test]
     fn same_outputs_as_the_full_interaction() {
-        let sets: [&[&str]; 5] = [
-            &[],
-            &["generator.joint=2", "generator.rotor_inertia=0.01"],
-            &[
-                "mechanism.friction_coulomb=[0.01, 0.002]",
-                "mechanism.friction_viscous=[0.001, 0.003]",
-            ],
-            &[
-                "simulation.gravity=9.81",
-                "generator.capacitance=0.05",
-                "generator.inductance=0.0",
-            ],
-            &["mechanism.elbow=\"left\"", "mechanism.pivot_offset=0.05"],
-        ];
+        let other_branch: &[&str] = &["mechanism.elbow=\"left\"", "mechanism.pivot_offset=0.05"];
+        let sets: Vec<&[&str]> = super::SAMPLE_VARIANTS
+            .into_iter()
+            .chain([other_branch])
+            .collect();
         for name in ["inertial-control", "inertia-free-resistor"] {
-            for set in sets {
+            for &set in &sets {
                 let m = case(name).unwrap().with_overrides(set).unwrap();
                 let asm = assemble(&m).unwrap();
                 let sys = &asm.system;

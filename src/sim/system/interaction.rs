@@ -242,7 +242,7 @@ fn difference_step(pr: &Probe, k: usize) -> f64 {
 #[cfg(test)]
 mod tests {
     use crate::cases::case;
-    use crate::sim::lean::sample_states;
+    use crate::sim::lean::{sample_states, SAMPLE_VARIANTS};
     use crate::sim::run::assemble;
 
     /// The gradient's staged differences (the pose formed once for the
@@ -250,23 +250,11 @@ mod tests {
     /// last bit, for every generator, friction, gravity and a moving arm.
     #[test]
     fn staged_gradient_is_the_whole_calls_difference_bit_for_bit() {
-        let sets: [&[&str]; 5] = [
-            &[],
-            &["generator.joint=2", "generator.rotor_inertia=0.01"],
-            &[
-                "mechanism.friction_coulomb=[0.01, 0.002]",
-                "mechanism.friction_viscous=[0.001, 0.003]",
-            ],
-            &[
-                "simulation.gravity=9.81",
-                "generator.capacitance=0.05",
-                "generator.inductance=0.0",
-            ],
-            &["generator.capacitance=0.02"],
-        ];
+        let capacitor: &[&str] = &["generator.capacitance=0.02"];
+        let sets: Vec<&[&str]> = SAMPLE_VARIANTS.into_iter().chain([capacitor]).collect();
         let mut compared = 0;
         for name in ["inertial-control", "inertia-free-resistor", "inertial-open"] {
-            for set in sets {
+            for &set in &sets {
                 let m = case(name).unwrap().with_overrides(set).unwrap();
                 let asm = assemble(&m).unwrap();
                 let sys = &asm.system;
