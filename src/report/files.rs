@@ -121,16 +121,99 @@ impl AtomicFile {
     }
 
     /// Flush, sync and rename the file into place.
-    pub fn commit(mut self) -> Result<()> {
+    pub fn commit(self) -> Result<()> {
+        commit_all(vec![self])
+    }
+
+    /// Flush the buffer and hand over the open temporary file.
+    fn into_file(mut self) -> Result<(File, PathBuf, PathBuf)> {
         let w = self.file.take().expect("not yet committed");
         let file = w
             .into_inner()
             .map_err(|e| e.into_error())
             .with_context(|| format!("cannot write {}", self.path.display()))?;
+        Ok((
+            file,
+            std::mem::take(&mut self.tmp),
+            std::mem::take(&mut self.path),
+        ))
+    }
+}
+
+/// Commit several files at once, each synced before it is renamed into
+/// place and each folder synced once after its renames: the same guarantee
+/// as [`AtomicFile::commit`] file by file, with the syncs side by side
+/// (one run's three files wait on the disk once instead of six times).
+pub fn commit_all(files: Vec<AtomicFile>) -> Result<()> {
+    let mut open = Vec::with_capacity(files.len());
+    let remove_all = |open: &[(File, PathBuf, PathBuf)]| {
+        for (_, tmp, _) in open {
+            let _ = std::fs::remove_file(tmp);
+        }
+    };
+    for f in files {
+        // a file left in `files` removes its own temporary file when dropped
+        match f.into_file() {
+            Ok(o) => open.push(o),
+            Err(e) => {
+                remove_all(&open);
+                return Err(e);
+            }
+        }
+    }
+    let sync = |(file, _, path): &(File, PathBuf, PathBuf)| {
         file.sync_all()
-            .with_context(|| format!("cannot write {}", self.path.display()))?;
-        drop(file);
-        rename_into_place(&self.tmp, &self.path)
+            .with_context(|| format!("cannot write {}", path.display()))
+    };
+    let synced: Result<()> = std::thread::scope(|scope| {
+        let others: Vec<_> = open
+            .iter()
+            .skip(1)
+            .map(|f| scope.spawn(move || sync(f)))
+            .collect();
+        let first = open.first().map_or(Ok(()), sync);
+        others.into_iter().fold(first, |acc, h| {
+            let r = h
+                .join()
+                .unwrap_or_else(|_| Err(anyhow::anyhow!("a file sync panicked")));
+            acc.and(r)
+        })
+    });
+    if let Err(e) = synced {
+        remove_all(&open);
+        return Err(e);
+    }
+    let mut folders: Vec<PathBuf> = Vec::new();
+    for (k, (_, tmp, path)) in open.iter().enumerate() {
+        if let Err(e) = std::fs::rename(tmp, path) {
+            remove_all(&open[k..]);
+            return Err(e).with_context(|| format!("cannot write {}", path.display()));
+        }
+        let folder = folder_of(path);
+        if !folders.contains(&folder) {
+            folders.push(folder);
+        }
+    }
+    drop(open);
+    for folder in folders {
+        sync_folder(&folder);
+    }
+    Ok(())
+}
+
+/// The folder a path lies in (`.` for a bare name).
+fn folder_of(path: &Path) -> PathBuf {
+    match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    }
+}
+
+/// Sync a folder so that the renames in it survive a crash (best effort:
+/// not every file system lets a folder be opened for it).
+fn sync_folder(folder: &Path) {
+    if let Ok(d) = File::open(folder) {
+        let _ = d.sync_all();
     }
 }
 
@@ -153,34 +236,40 @@ impl Drop for AtomicFile {
 
 /// Write `bytes` to `path` atomically (a temporary file, then a rename).
 pub fn write_atomic(path: impl AsRef<Path>, bytes: impl AsRef<[u8]>) -> Result<()> {
+    staged(path, bytes)?.commit()
+}
+
+/// `bytes` written to the temporary file of `path`, to be committed (alone
+/// or with others by [`commit_all`]).
+pub fn staged(path: impl AsRef<Path>, bytes: impl AsRef<[u8]>) -> Result<AtomicFile> {
     let mut f = AtomicFile::create(path.as_ref())?;
     f.write_all(bytes.as_ref())
         .with_context(|| format!("cannot write {}", path.as_ref().display()))?;
-    f.commit()
+    Ok(f)
 }
 
 /// Rename a finished temporary file over `path`, and sync the folder so
 /// that the rename itself survives a crash.
 pub fn rename_into_place(tmp: &Path, path: &Path) -> Result<()> {
     std::fs::rename(tmp, path).with_context(|| format!("cannot write {}", path.display()))?;
-    if let Some(dir) = path.parent() {
-        let dir = if dir.as_os_str().is_empty() {
-            Path::new(".")
-        } else {
-            dir
-        };
-        if let Ok(d) = File::open(dir) {
-            let _ = d.sync_all();
-        }
-    }
+    sync_folder(&folder_of(path));
     Ok(())
 }
 
 /// Write `value` as pretty JSON, with the provenance of this run (schema
 /// version, vamp version, fingerprint, revision, command line, `seed`, date).
 pub fn write_json(path: &Path, value: &impl serde::Serialize, seed: Option<u64>) -> Result<()> {
+    staged_json(path, value, seed)?.commit()
+}
+
+/// [`write_json`] staged, to be committed.
+pub fn staged_json(
+    path: &Path,
+    value: &impl serde::Serialize,
+    seed: Option<u64>,
+) -> Result<AtomicFile> {
     let v = crate::provenance::Provenance::now(seed).stamp(serde_json::to_value(value)?);
-    write_atomic(path, serde_json::to_string_pretty(&v)? + "\n")
+    staged(path, serde_json::to_string_pretty(&v)? + "\n")
 }
 
 /// A CSV writer onto an [`AtomicFile`]; finish it with [`finish_csv`].

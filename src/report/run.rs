@@ -15,16 +15,17 @@ use std::path::Path;
 /// (`"timeseries": {"file": ..., "units": {column: unit}}`).
 pub fn write_run(dir: &Path, model: &Model, run: &Run) -> Result<()> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    write_series(&dir.join("timeseries.csv"), &run.series)?;
+    let series = staged_series(&dir.join("timeseries.csv"), &run.series)?;
     let mut summary = serde_json::to_value(&run.summary)?;
     let units: serde_json::Map<String, serde_json::Value> = SERIES_UNITS
         .iter()
         .map(|(c, u)| (c.to_string(), serde_json::Value::from(*u)))
         .collect();
     summary["timeseries"] = serde_json::json!({ "file": "timeseries.csv", "units": units });
-    files::write_json(&dir.join("summary.json"), &summary, None)?;
-    files::write_atomic(dir.join("model.toml"), model.to_toml_string())?;
-    Ok(())
+    let summary = files::staged_json(&dir.join("summary.json"), &summary, None)?;
+    let model = files::staged(dir.join("model.toml"), model.to_toml_string())?;
+    // the three syncs side by side, then the renames and one folder sync
+    files::commit_all(vec![series, summary, model])
 }
 
 /// Write a time series as CSV with the header of `TimeSeries::HEADER`. The
@@ -33,6 +34,11 @@ pub fn write_run(dir: &Path, model: &Model, run: &Run) -> Result<()> {
 /// the simulation behind them on one thread), so the file is the same
 /// whatever the thread count.
 pub fn write_series(path: &Path, s: &TimeSeries) -> Result<()> {
+    staged_series(path, s)?.commit()
+}
+
+/// [`write_series`] staged, to be committed.
+fn staged_series(path: &Path, s: &TimeSeries) -> Result<files::AtomicFile> {
     use rayon::prelude::*;
     /// Rows per block: about 150 kB of text.
     const BLOCK: usize = 1024;
@@ -58,7 +64,7 @@ pub fn write_series(path: &Path, s: &TimeSeries) -> Result<()> {
     for text in &blocks {
         w.write_all(text)?;
     }
-    w.commit()
+    Ok(w)
 }
 
 /// The unit of each column of `timeseries.csv` (SI), in header order.
