@@ -324,3 +324,68 @@ fn a_scores_only_run_gives_the_full_runs_summary_bit_for_bit() {
     }
     assert!(limit_seen, "one variant should stop at the hard limit");
 }
+
+/// `vamp simulate` writes the rows of `timeseries.csv` while the run goes
+/// on: the file is still the finished run's series, each value spelt as
+/// `{:e}` (the shortest round trip), on a run longer than one block of
+/// rows, one shorter, one that stops at the limit, and one whose audit
+/// misses so that the run starts again at a tighter tolerance.
+#[test]
+fn the_time_series_written_during_the_run_is_the_finished_runs() {
+    let models: [(&str, &[&str]); 4] = [
+        ("inertial-control", &["simulation.duration=3.5"]),
+        ("inertia-free-resistor", &["simulation.duration=0.4"]),
+        ("inertial-control", &["simulation.gravity=9.81"]),
+        (
+            "inertial-open",
+            &[
+                "simulation.duration=2.5",
+                "solver.tolerance=1e-5",
+                "solver.audit_refinements=2",
+            ],
+        ),
+    ];
+    let dir = std::env::temp_dir().join(format!("vamp-streamed-{}", std::process::id()));
+    let (mut limit_seen, mut rerun_seen) = (false, false);
+    for (base, sets) in models {
+        let m = case(base).unwrap().with_overrides(sets).unwrap();
+        let out = dir.join(base);
+        let streamed = vamp::report::run::simulate_into(&out, &m).unwrap();
+        let alone = run(&m);
+        let s = &streamed.series;
+        assert_eq!(s.len(), alone.series.len(), "{base} {sets:?}");
+        let mut expected = format!("{}\n", vamp::sim::TimeSeries::HEADER.join(","));
+        for k in 0..s.len() {
+            assert_eq!(
+                s.row(k).map(f64::to_bits),
+                alone.series.row(k).map(f64::to_bits),
+                "{base} {sets:?}: row {k}"
+            );
+            let row: Vec<String> = s.row(k).iter().map(|v| format!("{v:e}")).collect();
+            expected += &row.join(",");
+            expected.push('\n');
+        }
+        let written = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
+        assert!(
+            written == expected,
+            "{base} {sets:?}: the file is not the run's series"
+        );
+        let summary: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap())
+                .unwrap();
+        assert_eq!(summary["steps"], alone.summary.steps, "{base} {sets:?}");
+        limit_seen |= streamed.summary.status == Status::Limit;
+        rerun_seen |= streamed.summary.solver_tolerance < m.solver.tolerance;
+        let names: Vec<String> = std::fs::read_dir(&out)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        assert!(
+            names.iter().all(|n| !n.contains(".tmp")),
+            "{base} {sets:?}: a temporary file was left: {names:?}"
+        );
+    }
+    assert!(limit_seen, "no run stopped at the limit");
+    assert!(rerun_seen, "no run was refined");
+    let _ = std::fs::remove_dir_all(&dir);
+}
