@@ -1,8 +1,13 @@
-//! The whole `vamp simulate` process against the simulation inside it:
-//! each paper case run as a fresh process, its wall time beside the run's
-//! own `wall_time_s` from `summary.json`.
+//! The whole `vamp simulate` process against the same simulation in
+//! process: each paper case run as a fresh process, its wall time beside
+//! that of `vamp::sim::simulate` on the same case in this process alone
+//! (the ratio is of the two), and beside the run's own `wall_time_s` from
+//! `summary.json` (inside the process, where the rows are written beside it).
 //!
 //! `cargo build --release && cargo run --release --example process_time -- [DIR] [REPEATS]`
+//!
+//! `VAMP=PATH` times another vamp binary (an older build, say) against the
+//! same in-process runs of this one.
 //!
 //! DIR (default: a fresh folder under the system's temporary one, removed
 //! at the end) receives
@@ -44,14 +49,23 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if repeats == 0 {
         return Err("REPEATS must be at least 1".into());
     }
-    // the vamp binary beside this example's folder (target/release/vamp)
-    let exe = std::env::current_exe()?;
-    let vamp = exe
-        .parent()
-        .and_then(|examples| examples.parent())
-        .map(|release| release.join("vamp"))
-        .filter(|p| p.exists())
-        .ok_or("no vamp binary beside this example: run `cargo build --release` first")?;
+    // the vamp binary that $VAMP names, or the one beside this example's
+    // folder (target/release/vamp)
+    let vamp = match std::env::var_os("VAMP") {
+        Some(v) => PathBuf::from(v),
+        None => std::env::current_exe()?
+            .parent()
+            .and_then(|examples| examples.parent())
+            .map(|release| release.join("vamp"))
+            .ok_or("cannot find this example's folder")?,
+    };
+    if !vamp.exists() {
+        return Err(format!(
+            "no vamp binary at {}: run `cargo build --release` first, or name one in $VAMP",
+            vamp.display()
+        )
+        .into());
+    }
     let timed = |args: &[&str]| -> Result<f64, Box<dyn std::error::Error>> {
         let start = Instant::now();
         let status = Command::new(&vamp)
@@ -73,29 +87,42 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         median(start_up) * 1e3,
         dir.display()
     );
-    println!("| case | whole process, ms | in-process, ms | ratio |");
-    println!("|---|---|---|---|");
-    let names: Vec<&str> = vamp::cases::CASES.iter().map(|c| c.name).collect();
-    let mut rows: Vec<(Vec<f64>, Vec<f64>)> = vec![(Vec::new(), Vec::new()); names.len()];
+    println!(
+        "| case | whole process, ms | in-process, ms | ratio | the run inside the process, ms |"
+    );
+    println!("|---|---|---|---|---|");
+    let cases: Vec<(&str, vamp::config::Model)> = vamp::cases::CASES
+        .iter()
+        .map(|c| Ok((c.name, vamp::cases::case(c.name)?)))
+        .collect::<Result<_, vamp::config::ConfigError>>()?;
+    // per case: the whole process, the same run in this process alone, and
+    // the run's own wall time inside the process (where the rows are
+    // written beside it)
+    let mut rows: Vec<[Vec<f64>; 3]> = vec![Default::default(); cases.len()];
     for _ in 0..repeats {
-        for (name, (whole, inner)) in names.iter().zip(rows.iter_mut()) {
+        for ((name, model), [whole, alone, inside]) in cases.iter().zip(rows.iter_mut()) {
             let out = dir.join(name);
             let out_s = out.to_string_lossy();
             whole.push(timed(&["simulate", "--case", name, "--out", &out_s])?);
             let summary: serde_json::Value =
                 serde_json::from_str(&std::fs::read_to_string(out.join("summary.json"))?)?;
-            let wall = summary["wall_time_s"]
-                .as_f64()
-                .ok_or("summary.json has no wall_time_s")?;
-            inner.push(wall);
+            inside.push(
+                summary["wall_time_s"]
+                    .as_f64()
+                    .ok_or("summary.json has no wall_time_s")?,
+            );
+            let start = Instant::now();
+            vamp::sim::simulate(model)?;
+            alone.push(start.elapsed().as_secs_f64());
         }
     }
-    for (name, (whole, inner)) in names.iter().zip(rows) {
-        let ratio = median(whole.iter().zip(&inner).map(|(w, i)| w / i).collect());
+    for ((name, _), [whole, alone, inside]) in cases.iter().zip(rows) {
+        let ratio = median(whole.iter().zip(&alone).map(|(w, i)| w / i).collect());
         println!(
-            "| {name} | {:.1} | {:.1} | {ratio:.2} |",
+            "| {name} | {:.1} | {:.1} | {ratio:.2} | {:.1} |",
             median(whole) * 1e3,
-            median(inner) * 1e3
+            median(alone) * 1e3,
+            median(inside) * 1e3
         );
     }
     if given.is_none() {
