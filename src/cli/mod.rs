@@ -185,7 +185,8 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Slurm(a) => slurm::slurm(&a),
         Command::Simulate { model, out } => {
             let m = model.load()?;
-            let run = vamp::report::run::simulate_into(&out, &m)?;
+            let run = vamp::sim::simulate(&m)?;
+            vamp::report::run::write_run(&out, &m, &run)?;
             eprintln!("{}", vamp::report::run::summary_line(&out, &run));
             Ok(())
         }

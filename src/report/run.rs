@@ -16,27 +16,16 @@ use std::path::Path;
 pub fn write_run(dir: &Path, model: &Model, run: &Run) -> Result<()> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let series = staged_series(&dir.join("timeseries.csv"), &run.series)?;
-    let (summary, model) = staged_summary_and_model(dir, model, run)?;
-    // the three syncs side by side, then the renames and one folder sync
-    files::commit_all(vec![series, summary, model])
-}
-
-/// `summary.json` and `model.toml` of a run, staged.
-fn staged_summary_and_model(
-    dir: &Path,
-    model: &Model,
-    run: &Run,
-) -> Result<(files::AtomicFile, files::AtomicFile)> {
     let mut summary = serde_json::to_value(&run.summary)?;
     let units: serde_json::Map<String, serde_json::Value> = SERIES_UNITS
         .iter()
         .map(|(c, u)| (c.to_string(), serde_json::Value::from(*u)))
         .collect();
     summary["timeseries"] = serde_json::json!({ "file": "timeseries.csv", "units": units });
-    Ok((
-        files::staged_json(&dir.join("summary.json"), &summary, None)?,
-        files::staged(dir.join("model.toml"), model.to_toml_string())?,
-    ))
+    let summary = files::staged_json(&dir.join("summary.json"), &summary, None)?;
+    let model = files::staged(dir.join("model.toml"), model.to_toml_string())?;
+    // the three syncs side by side, then the renames and one folder sync
+    files::commit_all(vec![series, summary, model])
 }
 
 /// Write a time series as CSV with the header of `TimeSeries::HEADER`. The
@@ -59,108 +48,23 @@ fn staged_series(path: &Path, s: &TimeSeries) -> Result<files::AtomicFile> {
             let rows = b * BLOCK..((b + 1) * BLOCK).min(s.len());
             let mut text: Vec<u8> = Vec::with_capacity(rows.len() * 160);
             for k in rows {
-                push_row(&mut text, &s.row(k));
+                for (i, v) in s.row(k).iter().enumerate() {
+                    if i > 0 {
+                        text.push(b',');
+                    }
+                    crate::numfmt::push_exp(&mut text, *v);
+                }
+                text.push(b'\n');
             }
             text
         })
         .collect();
-    let mut w = series_header(path)?;
+    let mut w = files::AtomicFile::create(path)?;
+    writeln!(w, "{}", TimeSeries::HEADER.join(","))?;
     for text in &blocks {
         w.write_all(text)?;
     }
     Ok(w)
-}
-
-/// The temporary file of `timeseries.csv` at `path`, its header written.
-fn series_header(path: &Path) -> Result<files::AtomicFile> {
-    let mut w = files::AtomicFile::create(path)?;
-    writeln!(w, "{}", TimeSeries::HEADER.join(","))?;
-    Ok(w)
-}
-
-/// One row of `timeseries.csv`, its line end included.
-fn push_row(text: &mut Vec<u8>, row: &[f64]) {
-    for (i, v) in row.iter().enumerate() {
-        if i > 0 {
-            text.push(b',');
-        }
-        crate::numfmt::push_exp(text, *v);
-    }
-    text.push(b'\n');
-}
-
-/// What a run has passed on to the writer of its `timeseries.csv`.
-struct Feed {
-    tx: std::sync::mpsc::Sender<(u32, Vec<[f64; 8]>)>,
-    /// The audit refinement whose rows these are.
-    attempt: u32,
-    /// Rows sent of it.
-    sent: usize,
-}
-
-impl Feed {
-    /// Send the rows of `s` (of refinement `a`) not sent yet.
-    fn send(&mut self, s: &TimeSeries, a: u32) {
-        if a != self.attempt {
-            (self.attempt, self.sent) = (a, 0);
-        }
-        let rows = (self.sent..s.len()).map(|k| s.row(k)).collect();
-        self.sent = s.len();
-        // a writer that stopped has its error, reported when it is joined
-        let _ = self.tx.send((a, rows));
-    }
-}
-
-/// Run `model` and write its files into `dir`, as [`write_run`] would
-/// write them after the run (the same bytes), with the rows of
-/// `timeseries.csv` formatted and written on a second thread while the run
-/// goes on: spelling 10,001 rows costs about half the run behind them.
-pub fn simulate_into(dir: &Path, model: &Model) -> Result<Run> {
-    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    let path = dir.join("timeseries.csv");
-    // (audit refinement, rows) from the run to the writer
-    let (tx, rx) = std::sync::mpsc::channel::<(u32, Vec<[f64; 8]>)>();
-    let writer = std::thread::spawn(move || -> Result<files::AtomicFile> {
-        let mut attempt = 0;
-        let mut w = series_header(&path)?;
-        let mut text = Vec::new();
-        for (a, rows) in rx {
-            if a != attempt {
-                // a rerun starts the file again (the old one removes itself)
-                attempt = a;
-                w = series_header(&path)?;
-            }
-            text.clear();
-            for row in &rows {
-                push_row(&mut text, row);
-            }
-            w.write_all(&text)?;
-        }
-        Ok(w)
-    });
-    let mut feed = Feed {
-        tx,
-        attempt: 0,
-        sent: 0,
-    };
-    let run =
-        crate::sim::simulate_observed(model, crate::sim::RunOptions::default(), &mut |s, a| {
-            feed.send(s, a)
-        });
-    if let Ok(run) = &run {
-        // the rows after the run's last look
-        let a = feed.attempt;
-        feed.send(&run.series, a);
-    }
-    drop(feed);
-    let written = writer
-        .join()
-        .map_err(|_| anyhow::anyhow!("the writer of {} panicked", dir.display()))?;
-    let run = run?;
-    let series = written?;
-    let (summary, model) = staged_summary_and_model(dir, model, &run)?;
-    files::commit_all(vec![series, summary, model])?;
-    Ok(run)
 }
 
 /// The unit of each column of `timeseries.csv` (SI), in header order.

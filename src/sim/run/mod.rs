@@ -16,7 +16,7 @@ mod stepper;
 
 pub use assembly::{assemble, assemble_controlled, assemble_reduced, Assembly, MakeController};
 pub use result::{Cause, Run, RunOptions, SimError, Status, Summary, TimeSeries};
-pub use stepper::{StepControl, OBSERVE_EVERY};
+pub use stepper::StepControl;
 
 use super::scores::{score, steady_amplitude, Scores};
 use super::system::QUADRATURES;
@@ -54,37 +54,11 @@ pub fn simulate_controlled(
     opts: RunOptions,
     make: MakeController<'_>,
 ) -> Result<Run, SimError> {
-    simulate_inner(model, opts, make, &mut |_, _| {})
-}
-
-/// [`simulate_with`], showing `observe` the time series at its first row
-/// and then as it grows, each time at least [`OBSERVE_EVERY`] rows have
-/// been added, so that a caller can write the rows out while the run goes
-/// on. Its second argument counts the audit refinements: a rerun at a
-/// tighter tolerance starts the series again from its first row, under the
-/// next count. The finished [`Run`] holds the final series, whatever
-/// `observe` saw; the rows it did not see are those after its last look.
-pub fn simulate_observed(
-    model: &Model,
-    opts: RunOptions,
-    observe: &mut dyn FnMut(&TimeSeries, u32),
-) -> Result<Run, SimError> {
-    simulate_inner(model, opts, &crate::control::from_model, observe)
-}
-
-fn simulate_inner(
-    model: &Model,
-    opts: RunOptions,
-    make: MakeController<'_>,
-    observe: &mut dyn FnMut(&TimeSeries, u32),
-) -> Result<Run, SimError> {
     let start = Instant::now();
     let mut tolerance = model.solver.tolerance;
     let mut refinements = 0;
     loop {
-        let mut run = run_at(model, opts, tolerance, start, make, &mut |s| {
-            observe(s, refinements)
-        })?;
+        let mut run = run_at(model, opts, tolerance, start, make)?;
         let s = &mut run.summary;
         if s.status != Status::Ok || s.energy_audit_residual < AUDIT_BOUND {
             return Ok(run);
@@ -112,7 +86,6 @@ fn run_at(
     tol: f64,
     start: Instant,
     make: MakeController<'_>,
-    observe: &mut dyn FnMut(&TimeSeries),
 ) -> Result<Run, SimError> {
     let Assembly {
         mut system,
@@ -178,7 +151,7 @@ fn run_at(
             .collect();
         drv.system.set_error_scale(scale);
     }
-    drv.run(&opts, start, observe);
+    drv.run(&opts, start);
     let series = std::mem::take(&mut drv.series);
     let sc: Scores = score(&series.t, &series.w_attach, &series.beam_energy);
     let a = layout.audit;

@@ -8,10 +8,6 @@ use crate::sim::system::{Coupled, Probe};
 use crate::sim::{Cause, RunOptions, Status, TimeSeries};
 use std::time::Instant;
 
-/// How many new rows of the output grid a run's observer waits for
-/// ([`crate::sim::run::simulate_observed`]).
-pub const OBSERVE_EVERY: usize = 1024;
-
 /// The step-size control of the stepping loop, by name. The run uses
 /// [`StepControl::DEFAULT`]; the numbers are those the accuracy figures of
 /// the README were measured with.
@@ -168,28 +164,17 @@ impl Driver {
         self.cause = Some(cause);
     }
 
-    /// Step to the end, the limit or a breakdown. `observe` sees the series
-    /// at its first row and then as it grows, whenever [`OBSERVE_EVERY`]
-    /// rows or more have been added since it last looked (not at the end:
-    /// the finished run holds it all).
-    pub(super) fn run(
-        &mut self,
-        opts: &RunOptions,
-        start: Instant,
-        observe: &mut dyn FnMut(&TimeSeries),
-    ) {
+    pub(super) fn run(&mut self, opts: &RunOptions, start: Instant) {
         self.scores_only = opts.scores_only;
         self.reserve();
         let pr = self.pr;
         self.record(0.0, None, &pr);
-        observe(&self.series);
         self.next_out = 1;
         let ctl = StepControl::DEFAULT;
         let mut h = (self.dt_out * ctl.first_step_fraction)
             .min(ctl.first_step_max)
             .min(self.t_end);
         let watches = self.system.controller.watches_extrema();
-        let mut observed = self.series.len();
         while self.t < self.t_end && self.status == Status::Ok {
             if self.steps + self.rejected >= self.max_steps {
                 self.fail(Cause::StepBudget {
@@ -255,10 +240,6 @@ impl Driver {
                 t + step
             };
             self.finish_step(t, t1, watches);
-            if self.series.len() >= observed + OBSERVE_EVERY {
-                observed = self.series.len();
-                observe(&self.series);
-            }
             h = step * factor;
         }
     }
