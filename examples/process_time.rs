@@ -1,8 +1,8 @@
 //! The whole `vamp simulate` process against the same simulation in
 //! process: each paper case run as a fresh process, its wall time beside
-//! that of `vamp::sim::simulate` on the same case in this process alone
-//! (the ratio is of the two), and beside the run's own `wall_time_s` from
-//! `summary.json` (inside the process, where the rows are written beside it).
+//! that of `vamp::sim::simulate` on the same case in this process (the
+//! ratio is of the two), and beside the run's own `wall_time_s` from
+//! `summary.json` (the run inside the fresh process).
 //!
 //! `cargo build --release && cargo run --release --example process_time -- [DIR] [REPEATS]`
 //!
@@ -95,9 +95,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .iter()
         .map(|c| Ok((c.name, vamp::cases::case(c.name)?)))
         .collect::<Result<_, vamp::config::ConfigError>>()?;
-    // per case: the whole process, the same run in this process alone, and
-    // the run's own wall time inside the process (where the rows are
-    // written beside it)
+    // per case: the whole process, the same run in this process, and the
+    // run's own wall time inside the fresh process
     let mut rows: Vec<[Vec<f64>; 3]> = vec![Default::default(); cases.len()];
     for _ in 0..repeats {
         for ((name, model), [whole, alone, inside]) in cases.iter().zip(rows.iter_mut()) {
