@@ -597,3 +597,55 @@ fn a_study_killed_at_ten_random_moments_ends_as_an_uninterrupted_one() {
         strip(full.join("evaluations.csv"))
     );
 }
+
+/// Files committed together (a run's three) land whole, replace what was
+/// there, and leave no temporary file; where one cannot be renamed into
+/// place, the error names it, the files before it are in place and no
+/// temporary file is left of any of them.
+#[test]
+fn files_committed_together_land_whole_or_leave_no_temporary_file() {
+    use vamp::report::files::{commit_all, staged};
+    let dir = tmp("commit-all");
+    let (a, b) = (dir.join("a"), dir.join("b"));
+    std::fs::create_dir_all(&a).unwrap();
+    std::fs::create_dir_all(&b).unwrap();
+    std::fs::write(a.join("one.csv"), "old").unwrap();
+    let files = vec![
+        staged(a.join("one.csv"), "1\n").unwrap(),
+        staged(a.join("two.json"), "{}\n").unwrap(),
+        staged(b.join("three.toml"), "x = 3\n").unwrap(),
+    ];
+    commit_all(files).unwrap();
+    assert_eq!(std::fs::read_to_string(a.join("one.csv")).unwrap(), "1\n");
+    assert_eq!(std::fs::read_to_string(a.join("two.json")).unwrap(), "{}\n");
+    assert_eq!(
+        std::fs::read_to_string(b.join("three.toml")).unwrap(),
+        "x = 3\n"
+    );
+    let temporary = |d: &Path| -> Vec<String> {
+        std::fs::read_dir(d)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .filter(|n| n.contains(".tmp"))
+            .collect()
+    };
+    assert!(temporary(&a).is_empty() && temporary(&b).is_empty());
+
+    // a folder where the second file should go: its rename fails
+    std::fs::create_dir_all(a.join("blocked.json").join("inside")).unwrap();
+    let files = vec![
+        staged(a.join("one.csv"), "2\n").unwrap(),
+        staged(a.join("blocked.json"), "{}\n").unwrap(),
+        staged(b.join("three.toml"), "x = 4\n").unwrap(),
+    ];
+    let err = format!("{:#}", commit_all(files).unwrap_err());
+    assert!(err.contains("blocked.json"), "{err}");
+    assert_eq!(std::fs::read_to_string(a.join("one.csv")).unwrap(), "2\n");
+    assert_eq!(
+        std::fs::read_to_string(b.join("three.toml")).unwrap(),
+        "x = 3\n"
+    );
+    assert!(temporary(&a).is_empty(), "{:?}", temporary(&a));
+    assert!(temporary(&b).is_empty(), "{:?}", temporary(&b));
+    let _ = std::fs::remove_dir_all(&dir);
+}
