@@ -248,14 +248,6 @@ pub fn staged(path: impl AsRef<Path>, bytes: impl AsRef<[u8]>) -> Result<AtomicF
     Ok(f)
 }
 
-/// Rename a finished temporary file over `path`, and sync the folder so
-/// that the rename itself survives a crash.
-pub fn rename_into_place(tmp: &Path, path: &Path) -> Result<()> {
-    std::fs::rename(tmp, path).with_context(|| format!("cannot write {}", path.display()))?;
-    sync_folder(&folder_of(path));
-    Ok(())
-}
-
 /// Write `value` as pretty JSON, with the provenance of this run (schema
 /// version, vamp version, fingerprint, revision, command line, `seed`, date).
 pub fn write_json(path: &Path, value: &impl serde::Serialize, seed: Option<u64>) -> Result<()> {

@@ -28,16 +28,11 @@ pub fn write_run(dir: &Path, model: &Model, run: &Run) -> Result<()> {
     files::commit_all(vec![series, summary, model])
 }
 
-/// Write a time series as CSV with the header of `TimeSeries::HEADER`. The
-/// rows are formatted in blocks on the rayon pool and written in order (the
-/// shortest round-trip spelling of 10,001 rows costs about two thirds of
-/// the simulation behind them on one thread), so the file is the same
-/// whatever the thread count.
-pub fn write_series(path: &Path, s: &TimeSeries) -> Result<()> {
-    staged_series(path, s)?.commit()
-}
-
-/// [`write_series`] staged, to be committed.
+/// A time series as CSV with the header of `TimeSeries::HEADER`, staged to
+/// be committed. The rows are formatted in blocks on the rayon pool and
+/// written in order (the shortest round-trip spelling of 10,001 rows costs
+/// about two thirds of the simulation behind them on one thread), so the
+/// file is the same whatever the thread count.
 fn staged_series(path: &Path, s: &TimeSeries) -> Result<files::AtomicFile> {
     use rayon::prelude::*;
     /// Rows per block: about 150 kB of text.
