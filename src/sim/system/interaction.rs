@@ -39,17 +39,18 @@ impl Coupled {
             a.set(k, pr.get(k) + h);
             b.set(k, pr.get(k) - h);
             let (oa, ob) = match &dyad {
-                Some((posed, moving)) if k >= 3 => {
+                // every direction but w (k = 0) keeps the pose, and the
+                // electrical ones (k >= 3) keep the rates too
+                Some((posed, moving)) if k != 0 => {
+                    let (ma, mb) = if k == 1 {
+                        (
+                            posed.moving(&self.friction, a.wd, arm),
+                            posed.moving(&self.friction, b.wd, arm),
+                        )
+                    } else {
+                        (*moving, *moving)
+                    };
                     let gen = &self.generator;
-                    (
-                        posed.outputs(moving, gen, self.s, a.p, a.e, arm),
-                        posed.outputs(moving, gen, self.s, b.p, b.e, arm),
-                    )
-                }
-                Some((posed, _)) if k == 1 => {
-                    let gen = &self.generator;
-                    let ma = posed.moving(&self.friction, a.wd, arm);
-                    let mb = posed.moving(&self.friction, b.wd, arm);
                     (
                         posed.outputs(&ma, gen, self.s, a.p, a.e, arm),
                         posed.outputs(&mb, gen, self.s, b.p, b.e, arm),
