@@ -492,7 +492,7 @@ fn the_inertial_control_verdict_is_explained_by_the_audit() {
 
 #[test]
 fn vamp_paper_writes_results_figures_and_readme() {
-    let out = std::env::temp_dir().join(format!("vamp-paper-test-{}", std::process::id()));
+    let out = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("vamp-paper-test");
     let _ = std::fs::remove_dir_all(&out);
     let run = vamp::study::paper::run(&()).unwrap();
     vamp::report::paper::write(&out, &run).unwrap();

@@ -486,7 +486,7 @@ fn toml_value() -> impl Strategy<Value = toml::Value> {
 
 /// Every reader of a study or model, on one text: none may panic.
 fn read_everything(text: &str) {
-    let dir = std::env::temp_dir().join(format!("vamp-properties-{}", std::process::id()));
+    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("vamp-properties");
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("study.toml");
     std::fs::write(&path, text).unwrap();

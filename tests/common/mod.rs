@@ -22,13 +22,12 @@ pub fn vamp_in(cwd: &std::path::Path, args: &[&str]) -> (i32, String, String) {
     )
 }
 
-/// A fresh, empty folder for one test, unique to this test binary and process.
+/// A fresh, empty folder for one test, unique to this test binary, under
+/// cargo's scratch folder for tests (`target/tmp`): a rerun replaces it, and
+/// a failed test's files stay there to be looked at.
 pub fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!(
-        "vamp-{}-{}-{name}",
-        env!("CARGO_CRATE_NAME"),
-        std::process::id()
-    ));
+    let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
+        .join(format!("vamp-{}-{name}", env!("CARGO_CRATE_NAME")));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
     d
