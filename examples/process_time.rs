@@ -31,6 +31,15 @@ fn median(mut v: Vec<f64>) -> f64 {
     }
 }
 
+/// Print one line; a failed write comes back as an error (`println!` would
+/// panic on a closed stdout, the table piped into `head`).
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        use std::io::Write;
+        writeln!(std::io::stdout(), $($arg)*)?
+    }};
+}
+
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut args = std::env::args().skip(1);
     let given = args.next().map(PathBuf::from);
@@ -40,6 +49,29 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let dir = given.clone().unwrap_or_else(|| {
         std::env::temp_dir().join(format!("vamp-process-time-{}", std::process::id()))
     });
+    let timing = measure(&dir, args);
+    // a folder of its own choosing goes, whether the timing finished or not
+    if given.is_none() && dir.exists() {
+        std::fs::remove_dir_all(&dir)?;
+    }
+    match timing {
+        // stdout closed early (the table piped into `head`): nothing is wrong
+        Err(e)
+            if e.downcast_ref::<std::io::Error>()
+                .is_some_and(|e| e.kind() == std::io::ErrorKind::BrokenPipe) =>
+        {
+            Ok(())
+        }
+        other => other,
+    }
+}
+
+/// Time every case `REPEATS` times (the rest of the arguments) with outputs
+/// under `dir`, and print the table.
+fn measure(
+    dir: &std::path::Path,
+    mut args: impl Iterator<Item = String>,
+) -> Result<(), Box<dyn std::error::Error>> {
     let repeats: usize = match args.next() {
         Some(r) => r
             .parse()
@@ -82,15 +114,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let start_up: Vec<f64> = (0..repeats)
         .map(|_| timed(&["--version"]))
         .collect::<Result<_, _>>()?;
-    println!(
+    say!(
         "process start (vamp --version): {:.2} ms; outputs in {}",
         median(start_up) * 1e3,
         dir.display()
     );
-    println!(
-        "| case | whole process, ms | in-process, ms | ratio | the run inside the process, ms |"
-    );
-    println!("|---|---|---|---|---|");
+    say!("| case | whole process, ms | in-process, ms | ratio | the run inside the process, ms |");
+    say!("|---|---|---|---|---|");
     let cases: Vec<(&str, vamp::config::Model)> = vamp::cases::CASES
         .iter()
         .map(|c| Ok((c.name, vamp::cases::case(c.name)?)))
@@ -117,15 +147,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     for ((name, _), [whole, alone, inside]) in cases.iter().zip(rows) {
         let ratio = median(whole.iter().zip(&alone).map(|(w, i)| w / i).collect());
-        println!(
+        say!(
             "| {name} | {:.1} | {:.1} | {ratio:.2} | {:.1} |",
             median(whole) * 1e3,
             median(alone) * 1e3,
             median(inside) * 1e3
         );
-    }
-    if given.is_none() {
-        std::fs::remove_dir_all(&dir)?;
     }
     Ok(())
 }
