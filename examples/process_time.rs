@@ -10,9 +10,9 @@
 //! same in-process runs of this one.
 //!
 //! DIR (default: a fresh folder under the system's temporary one, removed
-//! at the end) receives
-//! the runs' outputs, so it decides the file system the process writes to
-//! (each file is synced before it is renamed into place). Each case runs
+//! at the end whether the timing finished or not) receives the runs'
+//! outputs, so it decides the file system the process writes to (each file
+//! is synced before it is renamed into place). Each case runs
 //! REPEATS times (default 9), the cases in turn; the table gives medians,
 //! and the first line the median of `vamp --version`, the cost of starting
 //! a process on this machine.
