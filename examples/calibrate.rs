@@ -4,7 +4,11 @@
 //! of both mechanisms and running the six cases) through the library, its
 //! report written to a folder.
 //!
-//! `cargo run --release --example calibrate -- /tmp/vamp-calibrate`
+//! `cargo run --release --example calibrate -- [DIR]` (default: `vamp-calibrate` in
+//! the system's temporary folder)
+
+#[macro_use]
+mod common;
 
 use vamp::study::calibrate::{self, CalibrationStudy};
 
@@ -48,18 +52,20 @@ sweep = 5                    # each threshold at the best set
 "#;
 
 fn main() -> anyhow::Result<()> {
-    let out = std::env::args()
-        .nth(1)
-        .unwrap_or_else(|| "/tmp/vamp-calibrate".into());
+    common::finish(run())
+}
+
+fn run() -> anyhow::Result<()> {
+    let out = common::out_dir("vamp-calibrate");
     let spec = CalibrationStudy::from_toml_str(STUDY)?;
     let controls = spec.validate()?;
     // no inner or outer journal, no progress bar: `()` listens to nothing
     let report = calibrate::run(&spec, controls, None, None, &())?;
     std::fs::create_dir_all(&out)?;
-    vamp::report::calibrate::write(std::path::Path::new(&out), &report)?;
+    vamp::report::calibrate::write(&out, &report)?;
     for line in vamp::report::calibrate::summary(&report) {
-        println!("{line}");
+        say!("{line}");
     }
-    println!("results in {out}");
+    say!("results in {}", out.display());
     Ok(())
 }

@@ -3,7 +3,11 @@
 //! and ranked through the library, the table, figures and README written to
 //! a folder.
 //!
-//! `cargo run --release --example compare -- /tmp/vamp-compare`
+//! `cargo run --release --example compare -- [DIR]` (default: `vamp-compare` in
+//! the system's temporary folder)
+
+#[macro_use]
+mod common;
 
 use std::path::Path;
 use std::time::Instant;
@@ -66,10 +70,12 @@ method = "golden-section"
 "#;
 
 fn main() -> anyhow::Result<()> {
-    let out = std::env::args()
-        .nth(1)
-        .unwrap_or_else(|| "/tmp/vamp-compare".into());
-    let out = Path::new(&out);
+    common::finish(run())
+}
+
+fn run() -> anyhow::Result<()> {
+    let out = common::out_dir("vamp-compare");
+    let out = out.as_path();
     let start = Instant::now();
     std::fs::create_dir_all(out)?;
     // the comparison beside its results, so that the README's command reruns it
@@ -87,8 +93,8 @@ fn main() -> anyhow::Result<()> {
     let threads = rayon::current_num_threads();
     let wall = vamp::report::compare::write(out, &file, &spec, &done, &order, ran, threads, start)?;
     for line in vamp::report::compare::summary(&spec, &done, &order, wall, threads) {
-        println!("{line}");
+        say!("{line}");
     }
-    println!("results in {}", out.display());
+    say!("results in {}", out.display());
     Ok(())
 }

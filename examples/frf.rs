@@ -2,7 +2,11 @@
 //! forces, each simulated from rest through the library beside the linear
 //! response, the table, figure and README written to a folder.
 //!
-//! `cargo run --release --example frf -- /tmp/vamp-frf`
+//! `cargo run --release --example frf -- [DIR]` (default: `vamp-frf` in
+//! the system's temporary folder)
+
+#[macro_use]
+mod common;
 
 use std::path::Path;
 use std::time::Instant;
@@ -30,10 +34,12 @@ window_s = 1.0      # s over which the steady amplitude is measured
 "#;
 
 fn main() -> anyhow::Result<()> {
-    let out = std::env::args()
-        .nth(1)
-        .unwrap_or_else(|| "/tmp/vamp-frf".into());
-    let out = Path::new(&out);
+    common::finish(run())
+}
+
+fn run() -> anyhow::Result<()> {
+    let out = common::out_dir("vamp-frf");
+    let out = out.as_path();
     std::fs::create_dir_all(out)?;
     // the study beside its results, so that the README's command reruns it
     let file = out.join("study.toml");
@@ -51,7 +57,7 @@ fn main() -> anyhow::Result<()> {
     let wall = start.elapsed().as_secs_f64();
     let threads = rayon::current_num_threads();
     vamp::report::frf::write(out, &file, &fs, &spec, &points, wall, threads)?;
-    println!(
+    say!(
         "{}: {} frequencies in {wall:.1} s on {threads} threads",
         spec.study.name,
         points.len(),
@@ -68,12 +74,12 @@ fn main() -> anyhow::Result<()> {
         .filter_map(|p| steady(p).map(|a| (p, a)))
         .max_by(|a, b| a.1.total_cmp(&b.1))
     {
-        println!(
+        say!(
             "largest steady amplitude {a:.3e} m at {:.2} Hz (linear {:.3e} m)",
             p.frequency_hz,
             p.linear_amplitude_m.unwrap_or(f64::NAN)
         );
     }
-    println!("results in {}", out.display());
+    say!("results in {}", out.display());
     Ok(())
 }

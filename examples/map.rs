@@ -2,7 +2,11 @@
 //! through the library beside the finer modal map of its first coupled
 //! mode, the maps, heat maps and README written to a folder.
 //!
-//! `cargo run --release --example map -- /tmp/vamp-map`
+//! `cargo run --release --example map -- [DIR]` (default: `vamp-map` in
+//! the system's temporary folder)
+
+#[macro_use]
+mod common;
 
 use std::path::Path;
 use std::time::Instant;
@@ -47,10 +51,12 @@ max = 0.252
 const POINTS: usize = 4;
 
 fn main() -> anyhow::Result<()> {
-    let out = std::env::args()
-        .nth(1)
-        .unwrap_or_else(|| "/tmp/vamp-map".into());
-    let out = Path::new(&out);
+    common::finish(run())
+}
+
+fn run() -> anyhow::Result<()> {
+    let out = common::out_dir("vamp-map");
+    let out = out.as_path();
     std::fs::create_dir_all(out)?;
     // the study beside its results, so that the README's command reruns it
     let file = out.join("study.toml");
@@ -83,12 +89,12 @@ fn main() -> anyhow::Result<()> {
             threads,
         },
     )?;
-    println!(
+    say!(
         "{}: {} simulated points and {} modal analyses in {wall:.1} s on {threads} threads",
         spec.study.name,
         n * n,
         m * m,
     );
-    println!("results in {}", out.display());
+    say!("results in {}", out.display());
     Ok(())
 }

@@ -2,7 +2,11 @@
 //! resistance and the initial arm length, checked against its simple
 //! alternatives (the baselines), its report written to a folder.
 //!
-//! `cargo run --release --example optimise -- /tmp/vamp-optimise`
+//! `cargo run --release --example optimise -- [DIR]` (default: `vamp-optimise` in
+//! the system's temporary folder)
+
+#[macro_use]
+mod common;
 
 use std::path::Path;
 use vamp::study::{optimise, StudySpec};
@@ -41,10 +45,12 @@ population = 10
 "#;
 
 fn main() -> anyhow::Result<()> {
-    let out = std::env::args()
-        .nth(1)
-        .unwrap_or_else(|| "/tmp/vamp-optimise".into());
-    let out = Path::new(&out);
+    common::finish(run())
+}
+
+fn run() -> anyhow::Result<()> {
+    let out = common::out_dir("vamp-optimise");
+    let out = out.as_path();
     std::fs::create_dir_all(out)?;
     // the study beside its results, so that the README's command reruns it
     let file = out.join("study.toml");
@@ -57,8 +63,8 @@ fn main() -> anyhow::Result<()> {
     let report = searched.conclude(&())?;
     vamp::report::optimise::write(out, &file, &report)?;
     for line in vamp::report::optimise::summary(&report, out) {
-        println!("{line}");
+        say!("{line}");
     }
-    println!("results in {}", out.display());
+    say!("results in {}", out.display());
     Ok(())
 }

@@ -7,7 +7,14 @@
 //! times (for timing) and reports the last; `--scores-only` runs it as a
 //! study does (`RunOptions::scores_only`).
 
+#[macro_use]
+mod common;
+
 fn main() -> Result<(), Box<dyn std::error::Error>> {
+    common::finish(run())
+}
+
+fn run() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let name = args
         .first()
@@ -33,7 +40,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         run = vamp::sim::simulate_with(&model, opts)?;
     }
     let s = &run.summary;
-    println!(
+    say!(
         "{name}: status {:?}, decay_rate_energy {:?} 1/s, settling_time {:?} s, min_reach_margin {:.5} m, {} steps, energy audit {:.2e} of E(0), {:.2} ms",
         s.status,
         s.decay_rate_energy,

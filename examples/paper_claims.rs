@@ -3,10 +3,17 @@
 //!
 //! `cargo run --release --example paper_claims`
 
+#[macro_use]
+mod common;
+
 fn main() -> anyhow::Result<()> {
+    common::finish(run())
+}
+
+fn run() -> anyhow::Result<()> {
     let paper = vamp::study::paper::run(&())?;
     for c in &paper.claims {
-        println!(
+        say!(
             "{:<28} {:<14} {}",
             c.id,
             if c.holds { "holds" } else { "does not hold" },

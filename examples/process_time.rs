@@ -17,6 +17,9 @@
 //! and the first line the median of `vamp --version`, the cost of starting
 //! a process on this machine.
 
+#[macro_use]
+mod common;
+
 use std::path::PathBuf;
 use std::process::{Command, Stdio};
 use std::time::Instant;
@@ -29,15 +32,6 @@ fn median(mut v: Vec<f64>) -> f64 {
     } else {
         0.5 * (v[n / 2 - 1] + v[n / 2])
     }
-}
-
-/// Print one line; a failed write comes back as an error (`println!` would
-/// panic on a closed stdout, the table piped into `head`).
-macro_rules! say {
-    ($($arg:tt)*) => {{
-        use std::io::Write;
-        writeln!(std::io::stdout(), $($arg)*)?
-    }};
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -54,16 +48,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if given.is_none() && dir.exists() {
         std::fs::remove_dir_all(&dir)?;
     }
-    match timing {
-        // stdout closed early (the table piped into `head`): nothing is wrong
-        Err(e)
-            if e.downcast_ref::<std::io::Error>()
-                .is_some_and(|e| e.kind() == std::io::ErrorKind::BrokenPipe) =>
-        {
-            Ok(())
-        }
-        other => other,
-    }
+    common::finish(timing)
 }
 
 /// Time every case `REPEATS` times (the rest of the arguments) with outputs

@@ -2,7 +2,11 @@
 //! small Morris study run through the library, its indices, figures and
 //! README written to a folder.
 //!
-//! `cargo run --release --example sensitivity -- /tmp/vamp-sensitivity`
+//! `cargo run --release --example sensitivity -- [DIR]` (default: `vamp-sensitivity` in
+//! the system's temporary folder)
+
+#[macro_use]
+mod common;
 
 use std::path::Path;
 use vamp::study::sensitivity::run as sensitivity;
@@ -50,10 +54,12 @@ bootstrap = 200
 "#;
 
 fn main() -> anyhow::Result<()> {
-    let out = std::env::args()
-        .nth(1)
-        .unwrap_or_else(|| "/tmp/vamp-sensitivity".into());
-    let out = Path::new(&out);
+    common::finish(run())
+}
+
+fn run() -> anyhow::Result<()> {
+    let out = common::out_dir("vamp-sensitivity");
+    let out = out.as_path();
     std::fs::create_dir_all(out)?;
     // the study beside its results, so that the README's command reruns it
     let file = out.join("study.toml");
@@ -74,8 +80,8 @@ fn main() -> anyhow::Result<()> {
         eprintln!("{warning}");
     }
     for line in vamp::report::sensitivity::summary(&report) {
-        println!("{line}");
+        say!("{line}");
     }
-    println!("results in {}", out.display());
+    say!("results in {}", out.display());
     Ok(())
 }

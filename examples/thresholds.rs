@@ -1,7 +1,11 @@
 //! Tune the controller threshold of one mechanism from Rust: a small
 //! threshold study run through the library, its report written to a folder.
 //!
-//! `cargo run --release --example thresholds -- /tmp/vamp-thresholds`
+//! `cargo run --release --example thresholds -- [DIR]` (default: `vamp-thresholds` in
+//! the system's temporary folder)
+
+#[macro_use]
+mod common;
 
 use vamp::study::thresholds::{self, ThresholdStudy};
 
@@ -29,18 +33,20 @@ points = 5
 "#;
 
 fn main() -> anyhow::Result<()> {
-    let out = std::env::args()
-        .nth(1)
-        .unwrap_or_else(|| "/tmp/vamp-thresholds".into());
+    common::finish(run())
+}
+
+fn run() -> anyhow::Result<()> {
+    let out = common::out_dir("vamp-thresholds");
     let spec = ThresholdStudy::from_toml_str(STUDY)?;
     let models = spec.validate()?;
     // no journal, no progress bar: `()` listens to nothing
     let report = thresholds::run(&spec, &models, None, &())?;
     std::fs::create_dir_all(&out)?;
-    vamp::report::thresholds::write(std::path::Path::new(&out), &report)?;
+    vamp::report::thresholds::write(&out, &report)?;
     for line in vamp::report::thresholds::summary(&report) {
-        println!("{line}");
+        say!("{line}");
     }
-    println!("results in {out}");
+    say!("results in {}", out.display());
     Ok(())
 }

@@ -12,6 +12,9 @@
 //! `max |w_a,ref|` (MODEL.md's bound is 1e-4), with `*` beside a figure
 //! that misses its bound.
 
+#[macro_use]
+mod common;
+
 use vamp::sim::run::AUDIT_BOUND;
 use vamp::sim::{simulate_with, RunOptions};
 
@@ -25,6 +28,10 @@ const REFERENCE: f64 = 1.0e-10;
 const W_BOUND: f64 = 1.0e-4;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
+    common::finish(run())
+}
+
+fn run() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let (sets, mut names): (Vec<&String>, Vec<&String>) =
         args.iter().partition(|a| a.contains('='));
@@ -35,12 +42,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if names.is_empty() {
         names = all.iter().collect();
     }
-    print!("| case |");
+    say_part!("| case |");
     for tol in TOLERANCES {
-        print!(" {tol:.0e}: steps | audit | w_a error |");
+        say_part!(" {tol:.0e}: steps | audit | w_a error |");
     }
-    println!();
-    println!("|---|{}", "---|---|---|".repeat(TOLERANCES.len()));
+    say!();
+    say!("|---|{}", "---|---|---|".repeat(TOLERANCES.len()));
     for name in names {
         let base = vamp::cases::case(name)?.with_overrides(&sets)?;
         let at = |tol: f64| {
@@ -52,7 +59,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let reference = simulate_with(&at(REFERENCE)?, RunOptions::default())?;
         let w_ref = &reference.series.w_attach;
         let peak = w_ref.iter().fold(0.0_f64, |m, w| m.max(w.abs()));
-        print!("| {name} |");
+        say_part!("| {name} |");
         for tol in TOLERANCES {
             let run = simulate_with(&at(tol)?, RunOptions::default())?;
             let s = &run.summary;
@@ -64,7 +71,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 .fold(0.0_f64, |m, (a, b)| m.max((a - b).abs()))
                 / peak;
             let mark = |v: f64, bound: f64| if v < bound { "" } else { " *" };
-            print!(
+            say_part!(
                 " {} | {:.2e}{} | {:.1e}{} |",
                 s.steps,
                 s.energy_audit_residual,
@@ -73,7 +80,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 mark(gap, W_BOUND)
             );
         }
-        println!();
+        say!();
     }
     Ok(())
 }
