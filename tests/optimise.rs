@@ -167,6 +167,8 @@ fn a_small_study_runs_end_to_end_and_its_best_design_reruns() {
     assert!(b["objective_robust"].is_f64() && b["objective_nominal"].is_f64());
     assert_eq!(b["objective"], b["objective_robust"]);
     assert_eq!(best["model"]["simulation"]["duration"], 3.0);
+    // searched on the full beam: nothing to check again
+    assert!(best["full_beam_check"].is_null(), "{best}");
     // the model file reruns the best design's nominal scores exactly
     let rerun = dir.join("rerun");
     let (code, _, err) = vamp(&[
@@ -192,6 +194,64 @@ fn a_small_study_runs_end_to_end_and_its_best_design_reruns() {
     ]);
     assert_eq!(code, 2);
     assert!(err.contains("--resume"), "{err}");
+}
+
+#[test]
+fn a_design_found_on_the_reduced_beam_is_checked_on_the_full_one() {
+    let dir = tmp("full-beam");
+    let study = write_study(
+        &dir,
+        &SMALL.replace(
+            r#"set = ["simulation.duration=3"]"#,
+            r#"set = ["simulation.duration=3", 'solver.reduction="modal"']"#,
+        ),
+    );
+    let out = dir.join("out");
+    let (code, stdout, err) = vamp(&[
+        "optimise",
+        study.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(stdout.contains("Checked on the full beam"), "{stdout}");
+    let best: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("best.json")).unwrap()).unwrap();
+    assert_eq!(best["model"]["solver"]["reduction"], "modal");
+    let check = &best["full_beam_check"];
+    assert_eq!(check["feasible"], true, "{check}");
+    assert!(best["verdict"]
+        .as_str()
+        .unwrap()
+        .contains("every constraint holds there too"));
+    // the check's nominal run is the best design simulated on the full beam,
+    // through the command line: the same decay rate to the last bit
+    let rerun = dir.join("rerun");
+    let (code, _, err) = vamp(&[
+        "simulate",
+        "--config",
+        out.join("best.toml").to_str().unwrap(),
+        "--set",
+        r#"solver.reduction="none""#,
+        "--out",
+        rerun.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(rerun.join("summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(s["decay_rate_energy"], check["objective_nominal"]);
+    // and not the reduced run again, though within the reduction's 1e-3
+    let (full, reduced) = (
+        check["objective"].as_f64().unwrap(),
+        best["best"]["objective"].as_f64().unwrap(),
+    );
+    assert_ne!(full, reduced);
+    assert!(
+        ((full - reduced) / reduced).abs() < 1e-3,
+        "{full} vs {reduced}"
+    );
 }
 
 #[test]

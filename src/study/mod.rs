@@ -14,6 +14,7 @@ pub mod compare;
 pub mod evaluate;
 pub mod frf;
 pub mod front;
+pub mod full_beam;
 pub mod journal;
 pub mod map;
 pub mod memo;

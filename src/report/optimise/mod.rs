@@ -65,6 +65,17 @@ pub fn write(out: &Path, study_file: &Path, r: &OptimiseReport<'_>) -> Result<()
             "status": b.eval.status,
             "evaluation": { "stream": b.stream, "seq": b.seq },
         });
+        if let Some(f) = &r.full_beam {
+            report["full_beam_check"] = json!({
+                "objective": f.objective,
+                "objective_nominal": f.nominal,
+                "objective_robust": f.robust,
+                "feasible": f.feasible,
+                "reason": f.reason,
+                "scores": f.scores,
+                "status": f.status,
+            });
+        }
         report["model"] = serde_json::to_value(model)?;
         write_design(
             &out.join("best.toml"),

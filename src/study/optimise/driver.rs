@@ -10,6 +10,7 @@ use crate::config::Model;
 use crate::sim::{simulate, Run};
 use crate::study::baselines::{self, Baseline};
 use crate::study::evaluate::{score_of, Evaluation, Evaluator, Failures, Record, Tally};
+use crate::study::full_beam;
 use crate::study::mixed::{CombinationSearch, STREAMS};
 use crate::study::progress::Progress;
 use crate::study::spec::{Sense, StudySpec};
@@ -79,8 +80,12 @@ pub struct OptimiseReport<'a> {
     pub baselines: Vec<Baseline>,
     /// The best feasible evaluation, if any.
     pub best: Option<Record>,
-    /// The verdict against the baselines, in words.
+    /// The verdict against the baselines, in words (with the full-beam
+    /// check where there is one).
     pub verdict: String,
+    /// The best design evaluated again on the full beam, where the study
+    /// searched a reduced one ([`full_beam`]).
+    pub full_beam: Option<Evaluation>,
     /// Each combination's best (mixed spaces).
     pub combinations: Option<Vec<CombinationBest>>,
     /// The base design's run and its objective score.
@@ -122,12 +127,24 @@ impl<'a> Searched<'a> {
         let baselines = baselines::evaluate(&bev);
         let wall_s = start.elapsed().as_secs_f64();
         let best = best(&records).cloned();
-        let verdict = baselines::verdict(
+        let mut verdict = baselines::verdict(
             best.as_ref().map(|b| &b.eval),
             &baselines,
             spec.objective.sense,
             &spec.objective.score,
         );
+        // a design found on a reduced beam is evaluated again on the full one
+        let full_beam = match (&best, full_beam::reference_base(&ev.base)) {
+            (Some(b), Some(full)) => {
+                progress.set_message("full-beam check".into());
+                let fev = Evaluator::new(spec, full, journal);
+                let check = fev.evaluate_point(b.stream, b.seq, &Evaluator::point_of(&b.eval));
+                verdict.push(' ');
+                verdict.push_str(&full_beam::words(&b.eval, &check, &spec.objective.score));
+                Some(check)
+            }
+            _ => None,
+        };
         let Failures {
             infeasible,
             timeouts,
@@ -177,6 +194,7 @@ impl<'a> Searched<'a> {
             baselines,
             best,
             verdict,
+            full_beam,
             combinations,
             base_run,
             base_score,
