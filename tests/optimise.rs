@@ -133,18 +133,40 @@ fn write_study(dir: &Path, text: &str) -> PathBuf {
     p
 }
 
-#[test]
-fn a_small_study_runs_end_to_end_and_its_best_design_reruns() {
-    let dir = tmp("e2e");
-    let study = write_study(&dir, SMALL);
-    let out = dir.join("out");
-    let (code, stdout, err) = vamp(&[
+/// `vamp optimise STUDY --out OUT --quiet`, then `more`: exit code, stdout, stderr.
+fn optimise(study: &Path, out: &Path, more: &[&str]) -> (i32, String, String) {
+    let mut args = vec![
         "optimise",
         study.to_str().unwrap(),
         "--out",
         out.to_str().unwrap(),
         "--quiet",
-    ]);
+    ];
+    args.extend_from_slice(more);
+    vamp(&args)
+}
+
+/// A JSON file, parsed.
+fn json(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+/// `vamp simulate --config CONFIG`, then `more`, into `out`: its summary.
+fn rerun(config: &Path, out: &Path, more: &[&str]) -> serde_json::Value {
+    let mut args = vec!["simulate", "--config", config.to_str().unwrap()];
+    args.extend_from_slice(more);
+    args.extend_from_slice(&["--out", out.to_str().unwrap()]);
+    let (code, _, err) = vamp(&args);
+    assert_eq!(code, 0, "{err}");
+    json(&out.join("summary.json"))
+}
+
+#[test]
+fn a_small_study_runs_end_to_end_and_its_best_design_reruns() {
+    let dir = tmp("e2e");
+    let study = write_study(&dir, SMALL);
+    let out = dir.join("out");
+    let (code, stdout, err) = optimise(&study, &out, &[]);
     assert_eq!(code, 0, "{err}");
     assert!(stdout.contains("12 evaluations"), "{stdout}");
     for f in [
@@ -161,8 +183,7 @@ fn a_small_study_runs_end_to_end_and_its_best_design_reruns() {
     let csv = std::fs::read_to_string(out.join("evaluations.csv")).unwrap();
     assert_eq!(csv.lines().count(), 13);
     assert!(csv.lines().next().unwrap().contains("generator.resistance"));
-    let best: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("best.json")).unwrap()).unwrap();
+    let best = json(&out.join("best.json"));
     let b = &best["best"];
     assert!(b["objective_robust"].is_f64() && b["objective_nominal"].is_f64());
     assert_eq!(b["objective"], b["objective_robust"]);
@@ -170,28 +191,11 @@ fn a_small_study_runs_end_to_end_and_its_best_design_reruns() {
     // searched on the full beam: nothing to check again
     assert!(best["full_beam_check"].is_null(), "{best}");
     // the model file reruns the best design's nominal scores exactly
-    let rerun = dir.join("rerun");
-    let (code, _, err) = vamp(&[
-        "simulate",
-        "--config",
-        out.join("best.toml").to_str().unwrap(),
-        "--out",
-        rerun.to_str().unwrap(),
-    ]);
-    assert_eq!(code, 0, "{err}");
-    let s: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(rerun.join("summary.json")).unwrap())
-            .unwrap();
+    let s = rerun(&out.join("best.toml"), &dir.join("rerun"), &[]);
     assert_eq!(s["decay_rate_energy"], b["scores"]["decay_rate_energy"]);
     assert_eq!(s["decay_rate_energy"], b["objective_nominal"]);
     // a second run into the same folder is refused without --resume
-    let (code, _, err) = vamp(&[
-        "optimise",
-        study.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--quiet",
-    ]);
+    let (code, _, err) = optimise(&study, &out, &[]);
     assert_eq!(code, 2);
     assert!(err.contains("--resume"), "{err}");
 }
@@ -207,17 +211,10 @@ fn a_design_found_on_the_reduced_beam_is_checked_on_the_full_one() {
         ),
     );
     let out = dir.join("out");
-    let (code, stdout, err) = vamp(&[
-        "optimise",
-        study.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--quiet",
-    ]);
+    let (code, stdout, err) = optimise(&study, &out, &[]);
     assert_eq!(code, 0, "{err}");
     assert!(stdout.contains("Checked on the full beam"), "{stdout}");
-    let best: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("best.json")).unwrap()).unwrap();
+    let best = json(&out.join("best.json"));
     assert_eq!(best["model"]["solver"]["reduction"], "modal");
     let check = &best["full_beam_check"];
     assert_eq!(check["feasible"], true, "{check}");
@@ -227,20 +224,11 @@ fn a_design_found_on_the_reduced_beam_is_checked_on_the_full_one() {
         .contains("every constraint holds there too"));
     // the check's nominal run is the best design simulated on the full beam,
     // through the command line: the same decay rate to the last bit
-    let rerun = dir.join("rerun");
-    let (code, _, err) = vamp(&[
-        "simulate",
-        "--config",
-        out.join("best.toml").to_str().unwrap(),
-        "--set",
-        r#"solver.reduction="none""#,
-        "--out",
-        rerun.to_str().unwrap(),
-    ]);
-    assert_eq!(code, 0, "{err}");
-    let s: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(rerun.join("summary.json")).unwrap())
-            .unwrap();
+    let s = rerun(
+        &out.join("best.toml"),
+        &dir.join("rerun"),
+        &["--set", r#"solver.reduction="none""#],
+    );
     assert_eq!(s["decay_rate_energy"], check["objective_nominal"]);
     // and not the reduced run again, though within the reduction's 1e-3
     let (full, reduced) = (
@@ -267,15 +255,7 @@ fn the_same_seed_gives_the_same_best_with_one_and_two_threads() {
     let mut bests = Vec::new();
     for t in ["1", "2"] {
         let out = dir.join(format!("out{t}"));
-        let (code, _, err) = vamp(&[
-            "optimise",
-            study.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--threads",
-            t,
-            "--quiet",
-        ]);
+        let (code, _, err) = optimise(&study, &out, &["--threads", t]);
         assert_eq!(code, 0, "{err}");
         // the command lines differ (--threads, --out), nothing else may
         bests.push(common::stable_json(&out.join("best.json"), &["command"]));
@@ -292,15 +272,7 @@ fn a_killed_study_resumes_without_losing_or_repeating_evaluations() {
     let study = write_study(&dir, &text);
     // the reference: uninterrupted
     let full = dir.join("full");
-    let (code, _, err) = vamp(&[
-        "optimise",
-        study.to_str().unwrap(),
-        "--out",
-        full.to_str().unwrap(),
-        "--quiet",
-        "--threads",
-        "2",
-    ]);
+    let (code, _, err) = optimise(&study, &full, &["--threads", "2"]);
     assert_eq!(code, 0, "{err}");
     // killed once the journal holds a few evaluations
     let out = dir.join("killed");
@@ -340,20 +312,10 @@ fn a_killed_study_resumes_without_losing_or_repeating_evaluations() {
     );
     // a torn last line, as a kill mid-write leaves it
     std::fs::write(&journal, format!("{done}{{\"key\": \"torn")).unwrap();
-    let (code, _, err) = vamp(&[
-        "optimise",
-        study.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--quiet",
-        "--resume",
-    ]);
+    let (code, _, err) = optimise(&study, &out, &["--resume"]);
     assert_eq!(code, 0, "{err}");
-    let json = |p: PathBuf| -> serde_json::Value {
-        serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
-    };
-    let run = json(out.join("run.json"));
-    let reference = json(full.join("run.json"));
+    let run = json(&out.join("run.json"));
+    let reference = json(&full.join("run.json"));
     assert_eq!(run["evaluations"], 48);
     // nothing finished before the kill is simulated again, nothing is lost
     let before: u64 = done
