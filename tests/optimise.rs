@@ -214,6 +214,12 @@ fn a_design_found_on_the_reduced_beam_is_checked_on_the_full_one() {
     let (code, stdout, err) = optimise(&study, &out, &[]);
     assert_eq!(code, 0, "{err}");
     assert!(stdout.contains("Checked on the full beam"), "{stdout}");
+    // the check is outside the search's budget and records
+    assert!(stdout.contains("12 evaluations"), "{stdout}");
+    let csv = std::fs::read_to_string(out.join("evaluations.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 13);
+    let readme = std::fs::read_to_string(out.join("README.md")).unwrap();
+    assert!(readme.contains("`full_beam_check`"), "{readme}");
     let best = json(&out.join("best.json"));
     assert_eq!(best["model"]["solver"]["reduction"], "modal");
     let check = &best["full_beam_check"];
@@ -240,6 +246,19 @@ fn a_design_found_on_the_reduced_beam_is_checked_on_the_full_one() {
         ((full - reduced) / reduced).abs() < 1e-3,
         "{full} vs {reduced}"
     );
+    // a resume answers the check from the journal: nothing new is simulated
+    let lines = || {
+        std::fs::read_to_string(out.join("journal.jsonl"))
+            .unwrap()
+            .lines()
+            .count()
+    };
+    let before = lines();
+    let (code, stdout, err) = optimise(&study, &out, &["--resume"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(stdout.contains("Checked on the full beam"), "{stdout}");
+    assert_eq!(lines(), before);
+    assert_eq!(json(&out.join("best.json"))["full_beam_check"], *check);
 }
 
 #[test]

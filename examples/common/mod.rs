@@ -23,19 +23,28 @@ macro_rules! say_part {
     }};
 }
 
-/// An example's result, with a closed standard output counted as success:
-/// the reader had seen all they wanted.
+/// An example's result, with a closed standard output counted as success
+/// (the reader had seen all they wanted), wherever in the error's chain
+/// of causes the broken pipe sits.
 pub fn finish<E: AsRef<dyn std::error::Error>>(result: Result<(), E>) -> Result<(), E> {
     match result {
-        Err(e)
-            if e.as_ref()
-                .downcast_ref::<std::io::Error>()
-                .is_some_and(|e| e.kind() == std::io::ErrorKind::BrokenPipe) =>
-        {
-            Ok(())
-        }
+        Err(e) if closed_stdout(e.as_ref()) => Ok(()),
         other => other,
     }
+}
+
+/// Whether an error, or any of its causes, is a broken pipe.
+fn closed_stdout(e: &(dyn std::error::Error + 'static)) -> bool {
+    let mut cause = Some(e);
+    while let Some(c) = cause {
+        if c.downcast_ref::<std::io::Error>()
+            .is_some_and(|e| e.kind() == std::io::ErrorKind::BrokenPipe)
+        {
+            return true;
+        }
+        cause = c.source();
+    }
+    false
 }
 
 /// The folder the first argument names, or `name` under the system's

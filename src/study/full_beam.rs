@@ -4,29 +4,41 @@
 //! model), so that the answer it reports is known to hold there too.
 
 use crate::config::{Model, ReductionKind};
-use crate::study::evaluate::Evaluation;
+use crate::study::evaluate::{EvalStatus, Evaluation};
 use crate::study::score::unit;
 
-/// The study's base on the full beam, or `None` where it is already full.
-pub fn reference_base(base: &Model) -> Option<Model> {
-    if base.solver.reduction == ReductionKind::None {
-        return None;
-    }
-    let mut full = base.clone();
-    full.solver.reduction = ReductionKind::None;
-    Some(full)
+/// The override that puts a design on the full beam, applied after the
+/// design's own settings (so that a study varying `solver.reduction` is
+/// checked on the full beam too).
+pub const FULL_BEAM: &str = "solver.reduction=\"none\"";
+
+/// Whether a design's model runs on a reduced beam, so that its answer
+/// needs the check.
+pub fn is_reduced(model: &Model) -> bool {
+    model.solver.reduction != ReductionKind::None
 }
 
 /// The check in words, for the verdict: the objective on both beams and
-/// whether the design still meets its constraints on the full one.
+/// whether the design still meets its constraints on the full one. A
+/// warning (the verdict then starts with it) where it does not, or where
+/// the check could not finish.
 pub fn words(found: &Evaluation, check: &Evaluation, score: &str) -> String {
     let unit = unit(score);
     let on = "Checked on the full beam (solver.reduction = \"none\")";
+    if check.status == EvalStatus::Timeout {
+        return format!(
+            "WARNING: {on}, the best design could not be checked: a run hit the study's evaluation.wall_limit_s (the full beam runs 1.2 to 1.5 times longer than the reduced one); raise it and rerun with --resume."
+        );
+    }
     match (found.objective, check.objective) {
         (Some(r), Some(f)) if check.feasible => {
-            let gap = if r != 0.0 { (f - r) / r.abs() } else { f - r };
+            let gap = if r != 0.0 {
+                format!("{:+.1e} relative", (f - r) / r.abs())
+            } else {
+                format!("{:+.1e} {unit} apart", f - r)
+            };
             format!(
-                "{on}: {score} = {f:.6} {unit} against {r:.6} on the reduced beam ({gap:+.1e} relative), and every constraint holds there too."
+                "{on}: {score} = {f:.6} {unit} against {r:.6} on the reduced beam ({gap}), and every constraint holds there too."
             )
         }
         _ => format!(
@@ -42,7 +54,6 @@ pub fn words(found: &Evaluation, check: &Evaluation, score: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::study::evaluate::EvalStatus;
 
     fn evaluation(objective: Option<f64>, feasible: bool, reason: Option<&str>) -> Evaluation {
         Evaluation {
@@ -82,18 +93,27 @@ mod tests {
         let w = words(&found, &held, "decay_rate_energy");
         assert!(!w.contains("WARNING"), "{w}");
         assert!(
-            w.contains("0.250100 1/s against 0.250000") && w.contains("+4.0e-4"),
+            w.contains("0.250100 1/s against 0.250000") && w.contains("+4.0e-4 relative"),
             "{w}"
         );
+        let mut timed_out = evaluation(None, false, Some("timed out"));
+        timed_out.status = EvalStatus::Timeout;
+        let w = words(&found, &timed_out, "decay_rate_energy");
+        assert!(
+            w.starts_with("WARNING") && w.contains("could not be checked"),
+            "{w}"
+        );
+        assert!(!w.contains("does not hold"), "{w}");
     }
 
     #[test]
-    fn only_a_reduced_base_has_a_reference() {
+    fn the_override_puts_a_reduced_model_on_the_full_beam() {
         let mut m = Model::default();
-        assert!(reference_base(&m).is_none());
+        assert!(!is_reduced(&m));
         m.solver.reduction = ReductionKind::Modal;
-        let full = reference_base(&m).unwrap();
-        assert_eq!(full.solver.reduction, ReductionKind::None);
+        assert!(is_reduced(&m));
+        let full = m.with_overrides(&[FULL_BEAM]).unwrap();
+        assert!(!is_reduced(&full));
         assert_eq!(full.to_toml_string(), Model::default().to_toml_string());
     }
 }

@@ -104,6 +104,7 @@ pub fn write(out: &Path, study_file: &Path, r: &OptimiseReport<'_>) -> Result<()
         best: r.best.as_ref().map(|b| &b.eval),
         baselines: &r.baselines,
         verdict: &r.verdict,
+        full_beam: r.full_beam.as_ref(),
         combinations: r.combinations.as_ref().map(|c| {
             c.iter()
                 .map(|c| (c.search.clone(), c.best.clone()))

@@ -21,6 +21,9 @@ pub struct OptimiseView<'a> {
     pub best: Option<&'a Evaluation>,
     pub baselines: &'a [Baseline],
     pub verdict: &'a str,
+    /// The best design evaluated again on the full beam, where the study
+    /// ran on the reduced one.
+    pub full_beam: Option<&'a Evaluation>,
     pub combinations: Option<Vec<(CombinationSearch, Option<Evaluation>)>>,
     pub strategy: Option<String>,
     pub base_run: &'a Run,
@@ -223,10 +226,15 @@ pub fn readme(v: &OptimiseView<'_>) -> String {
     if v.best_run.is_some() {
         let _ = writeln!(s, "The best design's response beside the base design's:\n\n![best against base](best_vs_base.png)\n");
     }
+    let checked = if v.full_beam.is_some() {
+        ", and `full_beam_check`: the best design evaluated again on the full beam"
+    } else {
+        ""
+    };
     let _ = writeln!(
         s,
         "Files: `evaluations.csv` (every evaluation in request order, with every score), \
-         `best.json` (the best design, the baselines, the verdict), `best.toml` \
+         `best.json` (the best design, the baselines, the verdict{checked}), `best.toml` \
          (rerun with `vamp simulate --config best.toml`), `run.json` (timing).\n"
     );
     s

@@ -125,7 +125,6 @@ impl<'a> Searched<'a> {
             progress.inc(1);
         });
         let baselines = baselines::evaluate(&bev);
-        let wall_s = start.elapsed().as_secs_f64();
         let best = best(&records).cloned();
         let mut verdict = baselines::verdict(
             best.as_ref().map(|b| &b.eval),
@@ -133,18 +132,32 @@ impl<'a> Searched<'a> {
             spec.objective.sense,
             &spec.objective.score,
         );
-        // a design found on a reduced beam is evaluated again on the full one
-        let full_beam = match (&best, full_beam::reference_base(&ev.base)) {
-            (Some(b), Some(full)) => {
-                progress.set_message("full-beam check".into());
-                let fev = Evaluator::new(spec, full, journal);
-                let check = fev.evaluate_point(b.stream, b.seq, &Evaluator::point_of(&b.eval));
-                verdict.push(' ');
-                verdict.push_str(&full_beam::words(&b.eval, &check, &spec.objective.score));
-                Some(check)
+        // a design found on a reduced beam is evaluated again on the full
+        // one, on an evaluator of its own (outside the search's records)
+        let full_beam = match &best {
+            Some(b) => {
+                let p = Evaluator::point_of(&b.eval);
+                let reduced = ev
+                    .model_at_point(&p)
+                    .is_ok_and(|m| full_beam::is_reduced(&m));
+                reduced.then(|| {
+                    progress.set_message("full-beam check".into());
+                    let fev = Evaluator::new(spec, ev.base.clone(), journal);
+                    let check =
+                        fev.evaluate_with(b.stream, b.seq, &p, &[full_beam::FULL_BEAM.into()]);
+                    let words = full_beam::words(&b.eval, &check, &spec.objective.score);
+                    // a warning leads the verdict; a check that holds follows it
+                    verdict = if words.starts_with("WARNING") {
+                        format!("{words} {verdict}")
+                    } else {
+                        format!("{verdict} {words}")
+                    };
+                    check
+                })
             }
-            _ => None,
+            None => None,
         };
+        let wall_s = start.elapsed().as_secs_f64();
         let Failures {
             infeasible,
             timeouts,
