@@ -1,7 +1,8 @@
 //! The full-beam check of a design found on a reduced beam: a study whose
-//! base sets `solver.reduction = "modal"` searches faster, and its best
-//! design is evaluated once more on every mode of the beam (the reference
-//! model), so that the answer it reports is known to hold there too.
+//! designs run on `solver.reduction = "modal"` searches faster, and its
+//! best design is evaluated once more on every mode of the beam (the
+//! reference model), so that the answer it reports is known to hold there
+//! too.
 
 use crate::config::{Model, ReductionKind};
 use crate::study::evaluate::{EvalStatus, Evaluation};
