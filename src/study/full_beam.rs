@@ -19,6 +19,12 @@ pub fn is_reduced(model: &Model) -> bool {
     model.solver.reduction != ReductionKind::None
 }
 
+/// Whether the check found the design whole on the full beam: it finished
+/// in time, and meets every constraint there.
+pub fn holds(check: &Evaluation) -> bool {
+    check.status != EvalStatus::Timeout && check.feasible && check.objective.is_some()
+}
+
 /// The check in words, for the verdict: the objective on both beams and
 /// whether the design still meets its constraints on the full one. A
 /// warning (the verdict then starts with it) where it does not, or where
@@ -32,7 +38,7 @@ pub fn words(found: &Evaluation, check: &Evaluation, score: &str) -> String {
         );
     }
     match (found.objective, check.objective) {
-        (Some(r), Some(f)) if check.feasible => {
+        (Some(r), Some(f)) if holds(check) => {
             let gap = if r != 0.0 {
                 format!("{:+.1e} relative", (f - r) / r.abs())
             } else {

@@ -132,30 +132,31 @@ impl<'a> Searched<'a> {
             spec.objective.sense,
             &spec.objective.score,
         );
+        let best_model = match &best {
+            Some(b) => Some(
+                ev.model_at_point(&Evaluator::point_of(&b.eval))
+                    .map_err(anyhow::Error::msg)?,
+            ),
+            None => None,
+        };
         // a design found on a reduced beam is evaluated again on the full
         // one, on an evaluator of its own (outside the search's records)
-        let full_beam = match &best {
-            Some(b) => {
+        let full_beam = match (&best, &best_model) {
+            (Some(b), Some(model)) if full_beam::is_reduced(model) => {
+                progress.set_message("full-beam check".into());
+                let fev = Evaluator::new(spec, ev.base.clone(), journal);
                 let p = Evaluator::point_of(&b.eval);
-                let reduced = ev
-                    .model_at_point(&p)
-                    .is_ok_and(|m| full_beam::is_reduced(&m));
-                reduced.then(|| {
-                    progress.set_message("full-beam check".into());
-                    let fev = Evaluator::new(spec, ev.base.clone(), journal);
-                    let check =
-                        fev.evaluate_with(b.stream, b.seq, &p, &[full_beam::FULL_BEAM.into()]);
-                    let words = full_beam::words(&b.eval, &check, &spec.objective.score);
-                    // a warning leads the verdict; a check that holds follows it
-                    verdict = if words.starts_with("WARNING") {
-                        format!("{words} {verdict}")
-                    } else {
-                        format!("{verdict} {words}")
-                    };
-                    check
-                })
+                let check = fev.evaluate_with(b.stream, b.seq, &p, &[full_beam::FULL_BEAM.into()]);
+                let words = full_beam::words(&b.eval, &check, &spec.objective.score);
+                // a warning leads the verdict; a check that holds follows it
+                verdict = if full_beam::holds(&check) {
+                    format!("{verdict} {words}")
+                } else {
+                    format!("{words} {verdict}")
+                };
+                Some(check)
             }
-            None => None,
+            _ => None,
         };
         let wall_s = start.elapsed().as_secs_f64();
         let Failures {
@@ -190,15 +191,9 @@ impl<'a> Searched<'a> {
         });
         let base_run = simulate(&ev.base)?;
         let base_score = score_of(&base_run.summary, &spec.objective.score);
-        let (best_model, best_run) = match &best {
-            Some(b) => {
-                let model = ev
-                    .model_at_point(&Evaluator::point_of(&b.eval))
-                    .map_err(anyhow::Error::msg)?;
-                let run = simulate(&model)?;
-                (Some(model), Some(run))
-            }
-            None => (None, None),
+        let best_run = match &best_model {
+            Some(model) => Some(simulate(model)?),
+            None => None,
         };
         Ok(OptimiseReport {
             ev,
