@@ -262,6 +262,82 @@ fn a_design_found_on_the_reduced_beam_is_checked_on_the_full_one() {
 }
 
 #[test]
+fn a_robust_answer_is_scored_again_on_a_fresh_ensemble() {
+    let dir = tmp("fresh");
+    // an ensemble whose every member is the design itself: on any draw, the
+    // robust score is the nominal one, for the best design and a baseline
+    let flat = SMALL.replace(
+        "quantile = 0.25",
+        "quantile = 0.25\namplitude_factors = [1.0]\njitter = 0.0\nmembers = 2",
+    );
+    let study = write_study(&dir, &flat);
+    let out = dir.join("flat");
+    let (code, stdout, err) = optimise(&study, &out, &[]);
+    assert_eq!(code, 0, "{err}");
+    assert!(stdout.contains("12 evaluations"), "{stdout}");
+    let best = json(&out.join("best.json"));
+    let fresh = &best["fresh_ensemble"];
+    assert_eq!(fresh["members"], 8, "{fresh}");
+    assert_eq!(fresh["search_members"], 2, "{fresh}");
+    assert_eq!(
+        fresh["best"]["objective"],
+        best["best"]["objective_nominal"]
+    );
+    let label = fresh["strongest_baseline"]["label"].as_str().unwrap();
+    let baseline = best["baselines"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|b| b["label"] == label)
+        .unwrap();
+    assert_eq!(
+        fresh["strongest_baseline"]["objective"], baseline["evaluation"]["nominal"],
+        "{baseline}"
+    );
+    assert!(std::fs::read_to_string(out.join("README.md"))
+        .unwrap()
+        .contains("`fresh_ensemble`"));
+    // with jitter, the fresh draws are not the search's: another score
+    let study = write_study(&dir, SMALL);
+    let out = dir.join("jittered");
+    let (code, stdout, err) = optimise(&study, &out, &[]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        stdout.contains(
+            "On a fresh ensemble (12 members drawn from another seed, against the search's 3)"
+        ),
+        "{stdout}"
+    );
+    let best = json(&out.join("best.json"));
+    let fresh = best["fresh_ensemble"].clone();
+    assert_eq!(fresh["best"]["feasible"], true, "{fresh}");
+    assert_ne!(fresh["best"]["objective"], best["best"]["objective"]);
+    // a resume answers it from the journal: nothing new is simulated
+    let lines = || {
+        std::fs::read_to_string(out.join("journal.jsonl"))
+            .unwrap()
+            .lines()
+            .count()
+    };
+    let before = lines();
+    let (code, _, err) = optimise(&study, &out, &["--resume"]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(lines(), before);
+    assert_eq!(json(&out.join("best.json"))["fresh_ensemble"], fresh);
+    // a nominal objective has no ensemble to draw again
+    let nominal = SMALL.replace(
+        "robust = \"quantile\"\nquantile = 0.25",
+        "robust = \"none\"",
+    );
+    let study = write_study(&dir, &nominal);
+    let out = dir.join("nominal");
+    let (code, stdout, err) = optimise(&study, &out, &[]);
+    assert_eq!(code, 0, "{err}");
+    assert!(!stdout.contains("fresh ensemble"), "{stdout}");
+    assert!(json(&out.join("best.json"))["fresh_ensemble"].is_null());
+}
+
+#[test]
 fn the_same_seed_gives_the_same_best_with_one_and_two_threads() {
     let dir = tmp("threads");
     let study = write_study(

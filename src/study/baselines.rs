@@ -50,6 +50,10 @@ pub struct Baseline {
     /// Why not, when it does not.
     pub outside: Option<String>,
     pub evaluation: Evaluation,
+    /// The overrides beyond the design's point (the controller switched
+    /// off where the study cannot say it), to evaluate it again.
+    #[serde(skip)]
+    pub extra: Vec<String>,
 }
 
 /// The value of a model key in the base model, as TOML.
@@ -111,7 +115,7 @@ pub fn evaluate(ev: &Evaluator<'_>) -> Vec<Baseline> {
                     stream: usize| {
         let e = ev.evaluate_with(stream, 0, p, &extra);
         let mut sets = ev.space.sets(p);
-        sets.extend(extra);
+        sets.extend(extra.iter().cloned());
         out.push(Baseline {
             kind,
             label,
@@ -119,6 +123,7 @@ pub fn evaluate(ev: &Evaluator<'_>) -> Vec<Baseline> {
             in_box: outside.is_none(),
             outside,
             evaluation: e,
+            extra,
         });
     };
     let base = base_point(n);

@@ -12,6 +12,7 @@ pub mod best;
 pub mod calibrate;
 pub mod compare;
 pub mod evaluate;
+pub mod fresh_ensemble;
 pub mod frf;
 pub mod front;
 pub mod full_beam;

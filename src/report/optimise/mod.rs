@@ -76,6 +76,26 @@ pub fn write(out: &Path, study_file: &Path, r: &OptimiseReport<'_>) -> Result<()
                 "status": f.status,
             });
         }
+        if let Some(f) = &r.fresh {
+            let judged = |e: &crate::study::evaluate::Evaluation| {
+                json!({
+                    "objective": e.objective,
+                    "feasible": e.feasible,
+                    "reason": e.reason,
+                    "status": e.status,
+                })
+            };
+            report["fresh_ensemble"] = json!({
+                "members": f.members,
+                "search_members": f.search_members,
+                "best": judged(&f.best),
+                "strongest_baseline": f.baseline.as_ref().map(|(label, e)| {
+                    let mut j = judged(e);
+                    j["label"] = json!(label);
+                    j
+                }),
+            });
+        }
         report["model"] = serde_json::to_value(model)?;
         write_design(
             &out.join("best.toml"),
@@ -105,6 +125,7 @@ pub fn write(out: &Path, study_file: &Path, r: &OptimiseReport<'_>) -> Result<()
         baselines: &r.baselines,
         verdict: &r.verdict,
         full_beam: r.full_beam.as_ref(),
+        fresh: r.fresh.is_some(),
         combinations: r.combinations.as_ref().map(|c| {
             c.iter()
                 .map(|c| (c.search.clone(), c.best.clone()))

@@ -24,6 +24,8 @@ pub struct OptimiseView<'a> {
     /// The best design evaluated again on the full beam, where the study
     /// ran on the reduced one.
     pub full_beam: Option<&'a Evaluation>,
+    /// Whether the best design was scored on a fresh ensemble.
+    pub fresh: bool,
     pub combinations: Option<Vec<(CombinationSearch, Option<Evaluation>)>>,
     pub strategy: Option<String>,
     pub base_run: &'a Run,
@@ -226,11 +228,13 @@ pub fn readme(v: &OptimiseView<'_>) -> String {
     if v.best_run.is_some() {
         let _ = writeln!(s, "The best design's response beside the base design's:\n\n![best against base](best_vs_base.png)\n");
     }
-    let checked = if v.full_beam.is_some() {
-        ", and `full_beam_check`: the best design evaluated again on the full beam"
-    } else {
-        ""
-    };
+    let mut checked = String::new();
+    if v.fresh {
+        checked += ", `fresh_ensemble`: the best design and the strongest baseline scored again on a larger ensemble drawn from another seed";
+    }
+    if v.full_beam.is_some() {
+        checked += ", and `full_beam_check`: the best design evaluated again on the full beam";
+    }
     let _ = writeln!(
         s,
         "Files: `evaluations.csv` (every evaluation in request order, with every score), \

@@ -10,6 +10,7 @@ use crate::config::Model;
 use crate::sim::{simulate, Run};
 use crate::study::baselines::{self, Baseline};
 use crate::study::evaluate::{score_of, Evaluation, Evaluator, Failures, Record, Tally};
+use crate::study::fresh_ensemble::{self, FreshEnsemble};
 use crate::study::full_beam;
 use crate::study::mixed::{CombinationSearch, STREAMS};
 use crate::study::progress::Progress;
@@ -86,6 +87,9 @@ pub struct OptimiseReport<'a> {
     /// The best design evaluated again on the full beam, where the study
     /// searched a reduced one ([`full_beam`]).
     pub full_beam: Option<Evaluation>,
+    /// The best design and the strongest baseline on a fresh, larger
+    /// ensemble, where the objective is robust ([`fresh_ensemble`]).
+    pub fresh: Option<FreshEnsemble>,
     /// Each combination's best (mixed spaces).
     pub combinations: Option<Vec<CombinationBest>>,
     /// The base design's run and its objective score.
@@ -158,6 +162,28 @@ impl<'a> Searched<'a> {
             }
             _ => None,
         };
+        // a robust answer is scored again on draws it was not chosen on
+        let fresh = match (&best, fresh_ensemble::spec(spec)) {
+            (Some(b), Some(fspec)) => {
+                progress.set_message("fresh ensemble".into());
+                let fev = Evaluator::new(&fspec, ev.base.clone(), journal);
+                let f = fresh_ensemble::evaluate(
+                    &fev,
+                    (b.stream, b.seq, &b.eval),
+                    &baselines,
+                    spec.members(),
+                );
+                let sense = spec.objective.sense;
+                let words = fresh_ensemble::words(&b.eval, &f, &spec.objective.score, sense);
+                verdict = if fresh_ensemble::holds(&f, sense) {
+                    format!("{verdict} {words}")
+                } else {
+                    format!("{words} {verdict}")
+                };
+                Some(f)
+            }
+            _ => None,
+        };
         let wall_s = start.elapsed().as_secs_f64();
         let Failures {
             infeasible,
@@ -203,6 +229,7 @@ impl<'a> Searched<'a> {
             best,
             verdict,
             full_beam,
+            fresh,
             combinations,
             base_run,
             base_score,
