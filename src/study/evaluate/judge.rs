@@ -104,24 +104,42 @@ impl Evaluator<'_> {
         } else {
             let mut vals = Vec::with_capacity(runs.len() - 1);
             let mut failed = 0;
-            for r in &runs[1..] {
-                match r {
+            // how the first failed member failed, in words
+            let mut first: Option<String> = None;
+            for (m, r) in runs[1..].iter().enumerate() {
+                let why = match r {
                     Ok(s) if s.status == Status::Timeout => {
-                        failed += 1;
                         status = EvalStatus::Timeout;
+                        Some("timed out".to_string())
                     }
                     Ok(s) if s.status == Status::Ok => match score_of(s, obj) {
-                        Some(v) => vals.push(v),
-                        None => failed += 1,
+                        Some(v) => {
+                            vals.push(v);
+                            None
+                        }
+                        None => Some(format!("{obj} could not be fitted")),
                     },
-                    _ => failed += 1,
+                    Ok(s) => Some(match (s.limit_time, &s.reason) {
+                        (Some(t), _) => format!("hit the hard limit at t = {t:.3} s"),
+                        (None, Some(why)) => why.clone(),
+                        (None, None) => format!("ended {}", s.status.name()),
+                    }),
+                    Err(e) => Some(e.clone()),
+                };
+                if let Some(why) = why {
+                    failed += 1;
+                    if first.is_none() {
+                        let f = self.members[m].amplitude;
+                        first = Some(format!("member {} (amplitude factor {f}) {why}", m + 1));
+                    }
                 }
             }
             if failed > 0 {
                 violation += failed as f64 / (runs.len() - 1) as f64;
                 reasons.push(format!(
-                    "{failed} of {} ensemble members failed",
-                    runs.len() - 1
+                    "{failed} of {} ensemble members failed (the first: {})",
+                    runs.len() - 1,
+                    first.unwrap_or_default()
                 ));
                 None
             } else {
