@@ -297,6 +297,48 @@ fn a_robust_answer_is_scored_again_on_a_fresh_ensemble() {
     assert!(std::fs::read_to_string(out.join("README.md"))
         .unwrap()
         .contains("`fresh_ensemble`"));
+    // the controller switched off is a baseline with an override beyond its
+    // point: at thresholds of 0.3 rad and more the inertial dyad's ramps
+    // cost it (0.21 1/s against 0.25 with the controller off), so with the
+    // threshold the only variable that baseline is the strongest, and its
+    // fresh score is its nominal one
+    let off = flat
+        .replace("min = 0.05\nmax = 0.3", "min = 0.3\nmax = 1.0")
+        .replace(r#"set = ["simulation.duration=3"]"#, "set = []")
+        .replace("budget = 12", "budget = 4")
+        .replace(
+            "[[variable]]\nkey = \"generator.resistance\"\nmin = 1.0\nmax = 50.0\nlog = true\n",
+            "",
+        );
+    assert!(!off.contains("generator.resistance"));
+    let study = write_study(&dir, &off);
+    let out = dir.join("off");
+    let (code, _, err) = optimise(&study, &out, &[]);
+    assert_eq!(code, 0, "{err}");
+    let best = json(&out.join("best.json"));
+    let strongest = &best["fresh_ensemble"]["strongest_baseline"];
+    assert_eq!(
+        strongest["label"], "base with the controller off",
+        "{strongest}"
+    );
+    let off_run = best["baselines"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|b| b["label"] == "base with the controller off")
+        .unwrap();
+    assert_eq!(strongest["objective"], off_run["evaluation"]["nominal"]);
+    let resistor = dir.join("resistor");
+    let (code, _, err) = vamp(&[
+        "simulate",
+        "--case",
+        "inertial-resistor",
+        "--out",
+        resistor.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let plain = json(&resistor.join("summary.json"));
+    assert_eq!(strongest["objective"], plain["decay_rate_energy"]);
     // with jitter, the fresh draws are not the search's: another score
     let study = write_study(&dir, SMALL);
     let out = dir.join("jittered");

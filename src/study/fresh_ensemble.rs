@@ -4,19 +4,18 @@
 //! (the winner's curse). So the best design and the strongest baseline are
 //! scored again on an ensemble [`MULTIPLE`] times larger, drawn from another
 //! seed. That says what the answer is worth on draws it was not chosen on,
-//! and whether its lead over the simple alternatives is larger than the
-//! ensemble's noise.
+//! and whether its lead over the simple alternatives survives them.
 
 use crate::study::baselines::Baseline;
-use crate::study::evaluate::{Evaluation, Evaluator};
+use crate::study::evaluate::{EvalStatus, Evaluation, Evaluator};
 use crate::study::score::unit;
 use crate::study::spec::{Robust, Sense, StudySpec};
 
 /// The fresh ensemble has this many times the search's members.
 pub const MULTIPLE: usize = 4;
 
-/// Mixed into the study's seed for the fresh draws, so that no member
-/// repeats one of the search's.
+/// Mixed into the study's seed, so that the fresh draws are not the
+/// search's.
 const SEED_SALT: u64 = 0x6a09_e667_f3bc_c908;
 
 /// The study with the fresh ensemble in place of the search's: the same
@@ -28,7 +27,7 @@ pub fn spec(spec: &StudySpec) -> Option<StudySpec> {
     }
     let mut fresh = spec.clone();
     fresh.study.seed ^= SEED_SALT;
-    fresh.objective.members = Some(MULTIPLE * spec.members());
+    fresh.objective.members = Some(spec.members().saturating_mul(MULTIPLE));
     Some(fresh)
 }
 
@@ -39,9 +38,17 @@ pub struct FreshEnsemble {
     pub members: usize,
     pub search_members: usize,
     pub best: Evaluation,
-    /// The baseline with the best objective on the search's ensemble, by
-    /// label, and its evaluation on the fresh one.
-    pub baseline: Option<(String, Evaluation)>,
+    /// The baseline with the best objective on the search's ensemble.
+    pub baseline: Option<FreshBaseline>,
+}
+
+/// The strongest baseline on both ensembles.
+#[derive(Debug, Clone)]
+pub struct FreshBaseline {
+    pub label: String,
+    /// Its objective on the search's ensemble.
+    pub search: Option<f64>,
+    pub fresh: Evaluation,
 }
 
 /// The feasible baseline with the best objective on the search's ensemble.
@@ -74,14 +81,15 @@ pub fn evaluate(
 ) -> FreshEnsemble {
     let (stream, seq, eval) = found;
     let best = fev.evaluate_point(stream, seq, &Evaluator::point_of(eval));
-    let baseline = strongest(baselines, fev.spec.objective.sense).map(|b| {
-        let e = fev.evaluate_with(
+    let baseline = strongest(baselines, fev.spec.objective.sense).map(|b| FreshBaseline {
+        label: b.label.clone(),
+        search: b.evaluation.objective,
+        fresh: fev.evaluate_with(
             crate::study::baselines::BASELINE_STREAM,
             0,
             &Evaluator::point_of(&b.evaluation),
             &b.extra,
-        );
-        (b.label.clone(), e)
+        ),
     });
     FreshEnsemble {
         members: fev.spec.members(),
@@ -91,23 +99,56 @@ pub fn evaluate(
     }
 }
 
-/// Whether the answer holds on the fresh ensemble: the best design stays
-/// feasible there and no worse than the strongest baseline there.
+/// Whether `a` is better than `b` for the sense (a tie is not).
+fn better(a: f64, b: f64, sense: Sense) -> bool {
+    match sense {
+        Sense::Maximise => a > b,
+        Sense::Minimise => a < b,
+    }
+}
+
+/// Whether the answer holds on the fresh ensemble: the best design is
+/// scored there and no baseline scored there beats it.
 pub fn holds(fresh: &FreshEnsemble, sense: Sense) -> bool {
     let Some(b) = fresh.best.objective else {
         return false;
     };
-    match fresh.baseline.as_ref().and_then(|(_, e)| e.objective) {
-        Some(v) => match sense {
-            Sense::Maximise => b >= v,
-            Sense::Minimise => b <= v,
-        },
+    match fresh.baseline.as_ref().and_then(|x| x.fresh.objective) {
+        Some(v) => !better(v, b, sense),
         None => true,
     }
 }
 
-/// The fresh ensemble in words, for the verdict; a warning (the verdict
-/// then starts with it) where the answer does not hold there.
+/// Whether the optimum beat the strongest baseline on the search's draws.
+fn led(found: &Evaluation, fresh: &FreshEnsemble, sense: Sense) -> bool {
+    let search = fresh.baseline.as_ref().and_then(|x| x.search);
+    match (found.objective, search) {
+        (Some(o), Some(s)) => better(o, s, sense),
+        (Some(_), None) => true,
+        _ => false,
+    }
+}
+
+/// Whether the fresh ensemble overturns the search's answer, so that its
+/// words lead the verdict: the best design has no score there, or a lead
+/// it had over the strongest baseline is lost there. (A baseline that beat
+/// the optimum on the search's draws already leads the verdict.)
+pub fn warns(found: &Evaluation, fresh: &FreshEnsemble, sense: Sense) -> bool {
+    fresh.best.objective.is_none() || (!holds(fresh, sense) && led(found, fresh, sense))
+}
+
+/// Why an evaluation has no objective on the fresh ensemble, in words.
+fn why_not(e: &Evaluation) -> String {
+    if e.status == EvalStatus::Timeout {
+        return "a member hit the study's evaluation.wall_limit_s (raise it and rerun with --resume)".into();
+    }
+    e.reason
+        .clone()
+        .unwrap_or_else(|| format!("its evaluation ended {}", e.status.as_str()))
+}
+
+/// The fresh ensemble in words, for the verdict: a warning where
+/// [`warns`] says it overturns the search's answer.
 pub fn words(found: &Evaluation, fresh: &FreshEnsemble, score: &str, sense: Sense) -> String {
     let unit = unit(score);
     let on = format!(
@@ -118,34 +159,51 @@ pub fn words(found: &Evaluation, fresh: &FreshEnsemble, score: &str, sense: Sens
         .objective
         .map_or("none".to_string(), |v| format!("{v:.6}"));
     let Some(b) = fresh.best.objective else {
+        let timed_out = fresh.best.status == EvalStatus::Timeout;
         return format!(
-            "WARNING: {on}, the best design is infeasible: {}. Its answer rests on the search's few draws; raise objective.members and rerun.",
-            fresh
-                .best
-                .reason
-                .clone()
-                .unwrap_or_else(|| format!("its evaluation ended {}", fresh.best.status.as_str()))
+            "WARNING: {on}, the best design {}: {}.{}",
+            if timed_out {
+                "could not be scored"
+            } else {
+                "is infeasible"
+            },
+            why_not(&fresh.best),
+            if timed_out {
+                ""
+            } else {
+                " Its answer rests on the search's few draws; raise objective.members and rerun."
+            }
         );
     };
     let mine = format!("the best design scores {score} = {b:.6} {unit} ({search} on the search's)");
-    match &fresh.baseline {
-        Some((label, e)) => match e.objective {
-            Some(v) if !holds(fresh, sense) => format!(
-                "WARNING: {on}, the baseline \"{label}\" ({v:.6} {unit}) beats the optimum: {mine}. The optimum's lead lies within the ensemble's noise; raise objective.members and rerun."
-            ),
-            Some(v) => format!("{on}, {mine}, the strongest baseline (\"{label}\") {v:.6}."),
-            None => format!(
-                "{on}, {mine}; the strongest baseline (\"{label}\") is infeasible there."
-            ),
-        },
-        None => format!("{on}, {mine}."),
+    let Some(base) = &fresh.baseline else {
+        return format!("{on}, {mine}.");
+    };
+    let label = &base.label;
+    match base.fresh.objective {
+        Some(v) if better(v, b, sense) => {
+            if led(found, fresh, sense) {
+                format!(
+                    "WARNING: {on}, the baseline \"{label}\" ({v:.6} {unit}) beats the optimum: {mine}; its lead on the search's draws ({search} against {}) lies within the ensemble's noise; raise objective.members and rerun.",
+                    base.search.map_or("none".into(), |s| format!("{s:.6}"))
+                )
+            } else {
+                format!(
+                    "{on}, {mine}; the baseline \"{label}\" beats it there too ({v:.6} {unit})."
+                )
+            }
+        }
+        Some(v) => format!("{on}, {mine}, the strongest baseline (\"{label}\") {v:.6} {unit}."),
+        None => format!(
+            "{on}, {mine}; the strongest baseline (\"{label}\") has no score there: {}.",
+            why_not(&base.fresh)
+        ),
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::study::evaluate::EvalStatus;
 
     fn evaluation(objective: Option<f64>, reason: Option<&str>) -> Evaluation {
         Evaluation {
@@ -172,7 +230,11 @@ mod tests {
             members: 20,
             search_members: 5,
             best: evaluation(best, best.is_none().then_some("a member hit the limit")),
-            baseline: Some(("mechanism.l2 alone".into(), evaluation(baseline, None))),
+            baseline: Some(FreshBaseline {
+                label: "mechanism.l2 alone".into(),
+                search: Some(1.20),
+                fresh: evaluation(baseline, None),
+            }),
         }
     }
 
@@ -187,27 +249,51 @@ mod tests {
         assert!(
             w.contains("(20 members drawn from another seed, against the search's 5)")
                 && w.contains("1.240000 1/s (1.300000 on the search's)")
-                && w.contains("(\"mechanism.l2 alone\") 1.100000"),
+                && w.contains("(\"mechanism.l2 alone\") 1.100000 1/s."),
             "{w}"
         );
+        assert!(!warns(&found, &held, Sense::Maximise));
         let lost = fresh(Some(1.24), Some(1.25));
         assert!(!holds(&lost, Sense::Maximise));
         assert!(holds(&lost, Sense::Minimise));
+        assert!(warns(&found, &lost, Sense::Maximise));
         let w = words(&found, &lost, s, Sense::Maximise);
         assert!(
-            w.starts_with("WARNING") && w.contains("beats the optimum"),
+            w.starts_with("WARNING")
+                && w.contains("(1.250000 1/s) beats the optimum")
+                && w.contains("its lead on the search's draws (1.300000 against 1.200000)"),
+            "{w}"
+        );
+        // a baseline that won on the search's draws too had no lead to lose
+        let behind = evaluation(Some(1.15), None);
+        assert!(!warns(&behind, &lost, Sense::Maximise));
+        let w = words(&behind, &lost, s, Sense::Maximise);
+        assert!(
+            !w.contains("WARNING") && w.contains("beats it there too (1.250000 1/s)"),
             "{w}"
         );
         let infeasible = fresh(None, Some(1.10));
         assert!(!holds(&infeasible, Sense::Maximise));
+        assert!(warns(&found, &infeasible, Sense::Maximise));
         let w = words(&found, &infeasible, s, Sense::Maximise);
         assert!(
-            w.starts_with("WARNING") && w.contains("a member hit the limit"),
+            w.starts_with("WARNING") && w.contains("is infeasible: a member hit the limit"),
+            "{w}"
+        );
+        // a timeout says nothing about the design
+        let mut timed_out = fresh(None, Some(1.10));
+        timed_out.best.status = EvalStatus::Timeout;
+        let w = words(&found, &timed_out, s, Sense::Maximise);
+        assert!(
+            w.starts_with("WARNING")
+                && w.contains("could not be scored")
+                && w.contains("wall_limit_s")
+                && !w.contains("infeasible"),
             "{w}"
         );
         let alone = fresh(Some(1.24), None);
         assert!(holds(&alone, Sense::Maximise));
-        assert!(words(&found, &alone, s, Sense::Maximise).contains("infeasible there"));
+        assert!(words(&found, &alone, s, Sense::Maximise).contains("has no score there"));
     }
 
     #[test]

@@ -89,9 +89,10 @@ pub fn write(out: &Path, study_file: &Path, r: &OptimiseReport<'_>) -> Result<()
                 "members": f.members,
                 "search_members": f.search_members,
                 "best": judged(&f.best),
-                "strongest_baseline": f.baseline.as_ref().map(|(label, e)| {
-                    let mut j = judged(e);
-                    j["label"] = json!(label);
+                "strongest_baseline": f.baseline.as_ref().map(|b| {
+                    let mut j = judged(&b.fresh);
+                    j["label"] = json!(b.label);
+                    j["objective_search"] = json!(b.search);
                     j
                 }),
             });

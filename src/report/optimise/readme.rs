@@ -228,13 +228,19 @@ pub fn readme(v: &OptimiseView<'_>) -> String {
     if v.best_run.is_some() {
         let _ = writeln!(s, "The best design's response beside the base design's:\n\n![best against base](best_vs_base.png)\n");
     }
-    let mut checked = String::new();
+    let mut checks = Vec::new();
     if v.fresh {
-        checked += ", `fresh_ensemble`: the best design and the strongest baseline scored again on a larger ensemble drawn from another seed";
+        checks.push("`fresh_ensemble`: the best design and the strongest baseline scored again on a larger ensemble drawn from another seed");
     }
     if v.full_beam.is_some() {
-        checked += ", and `full_beam_check`: the best design evaluated again on the full beam";
+        checks.push("`full_beam_check`: the best design evaluated again on the full beam");
     }
+    let checked = match checks.as_slice() {
+        [] => String::new(),
+        [one] => format!(", and {one}"),
+        [a, b] => format!(", {a}, and {b}"),
+        _ => format!(", and {}", checks.join(", ")),
+    };
     let _ = writeln!(
         s,
         "Files: `evaluations.csv` (every evaluation in request order, with every score), \

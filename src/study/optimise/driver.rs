@@ -130,7 +130,7 @@ impl<'a> Searched<'a> {
         });
         let baselines = baselines::evaluate(&bev);
         let best = best(&records).cloned();
-        let mut verdict = baselines::verdict(
+        let verdict = baselines::verdict(
             best.as_ref().map(|b| &b.eval),
             &baselines,
             spec.objective.sense,
@@ -143,6 +143,7 @@ impl<'a> Searched<'a> {
             ),
             None => None,
         };
+        let (mut warnings, mut notes) = (Vec::new(), Vec::new());
         // a design found on a reduced beam is evaluated again on the full
         // one, on an evaluator of its own (outside the search's records)
         let full_beam = match (&best, &best_model) {
@@ -152,12 +153,11 @@ impl<'a> Searched<'a> {
                 let p = Evaluator::point_of(&b.eval);
                 let check = fev.evaluate_with(b.stream, b.seq, &p, &[full_beam::FULL_BEAM.into()]);
                 let words = full_beam::words(&b.eval, &check, &spec.objective.score);
-                // a warning leads the verdict; a check that holds follows it
-                verdict = if full_beam::holds(&check) {
-                    format!("{verdict} {words}")
+                if full_beam::holds(&check) {
+                    notes.push(words);
                 } else {
-                    format!("{words} {verdict}")
-                };
+                    warnings.push(words);
+                }
                 Some(check)
             }
             _ => None,
@@ -175,15 +175,23 @@ impl<'a> Searched<'a> {
                 );
                 let sense = spec.objective.sense;
                 let words = fresh_ensemble::words(&b.eval, &f, &spec.objective.score, sense);
-                verdict = if fresh_ensemble::holds(&f, sense) {
-                    format!("{verdict} {words}")
+                if fresh_ensemble::warns(&b.eval, &f, sense) {
+                    warnings.push(words);
                 } else {
-                    format!("{words} {verdict}")
-                };
+                    notes.push(words);
+                }
                 Some(f)
             }
             _ => None,
         };
+        // the checks' warnings lead the verdict, in the order they ran;
+        // the checks that hold follow it
+        let verdict = warnings
+            .into_iter()
+            .chain(std::iter::once(verdict))
+            .chain(notes)
+            .collect::<Vec<_>>()
+            .join(" ");
         let wall_s = start.elapsed().as_secs_f64();
         let Failures {
             infeasible,
