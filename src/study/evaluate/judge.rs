@@ -121,10 +121,10 @@ impl Evaluator<'_> {
                     },
                     Ok(s) => Some(match (s.limit_time, &s.reason) {
                         (Some(t), _) => format!("hit the hard limit at t = {t:.3} s"),
-                        (None, Some(why)) => why.clone(),
+                        (None, Some(why)) => format!("ended {}: {why}", s.status.name()),
                         (None, None) => format!("ended {}", s.status.name()),
                     }),
-                    Err(e) => Some(e.clone()),
+                    Err(e) => Some(format!("cannot start: {e}")),
                 };
                 if let Some(why) = why {
                     failed += 1;
