@@ -6,7 +6,7 @@ use super::heatmap::{write_heatmaps, Grid, HeatMap};
 use super::optimise::num;
 use crate::study::map::{Axis, ModalMap, SimMap};
 use crate::study::score::unit;
-use crate::study::spec::{Sense, SCORES};
+use crate::study::spec::SCORES;
 use crate::study::StudySpec;
 use anyhow::Result;
 use serde_json::json;
@@ -74,10 +74,7 @@ pub fn write(out: &Path, view: &MapView) -> Result<()> {
     };
     let objective = grid(score);
     // the best feasible grid point
-    let better = |a: f64, b: f64| match spec.objective.sense {
-        Sense::Maximise => a > b,
-        Sense::Minimise => a < b,
-    };
+    let better = |a: f64, b: f64| spec.objective.sense.better(a, b);
     let mut best: Option<(usize, usize, f64)> = None;
     for (j, row) in sim.cells.iter().enumerate() {
         for (i, e) in row.iter().enumerate() {

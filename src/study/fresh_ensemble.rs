@@ -56,18 +56,12 @@ pub fn strongest(baselines: &[Baseline], sense: Sense) -> Option<&Baseline> {
     baselines
         .iter()
         .filter(|b| b.evaluation.objective.is_some())
-        .reduce(|x, y| {
-            let (a, b) = (x.evaluation.objective, y.evaluation.objective);
-            let better = match sense {
-                Sense::Maximise => b > a,
-                Sense::Minimise => b < a,
-            };
-            if better {
-                y
-            } else {
-                x
-            }
-        })
+        .reduce(
+            |x, y| match (x.evaluation.objective, y.evaluation.objective) {
+                (Some(a), Some(b)) if sense.better(b, a) => y,
+                _ => x,
+            },
+        )
 }
 
 /// Score the best design (`found`, evaluated by the search) and the
@@ -99,14 +93,6 @@ pub fn evaluate(
     }
 }
 
-/// Whether `a` is better than `b` for the sense (a tie is not).
-fn better(a: f64, b: f64, sense: Sense) -> bool {
-    match sense {
-        Sense::Maximise => a > b,
-        Sense::Minimise => a < b,
-    }
-}
-
 /// Whether the answer holds on the fresh ensemble: the best design is
 /// scored there and no baseline scored there beats it.
 pub fn holds(fresh: &FreshEnsemble, sense: Sense) -> bool {
@@ -114,7 +100,7 @@ pub fn holds(fresh: &FreshEnsemble, sense: Sense) -> bool {
         return false;
     };
     match fresh.baseline.as_ref().and_then(|x| x.fresh.objective) {
-        Some(v) => !better(v, b, sense),
+        Some(v) => !sense.better(v, b),
         None => true,
     }
 }
@@ -123,7 +109,7 @@ pub fn holds(fresh: &FreshEnsemble, sense: Sense) -> bool {
 fn led(found: &Evaluation, fresh: &FreshEnsemble, sense: Sense) -> bool {
     let search = fresh.baseline.as_ref().and_then(|x| x.search);
     match (found.objective, search) {
-        (Some(o), Some(s)) => better(o, s, sense),
+        (Some(o), Some(s)) => sense.better(o, s),
         (Some(_), None) => true,
         _ => false,
     }
@@ -181,7 +167,7 @@ pub fn words(found: &Evaluation, fresh: &FreshEnsemble, score: &str, sense: Sens
     };
     let label = &base.label;
     match base.fresh.objective {
-        Some(v) if better(v, b, sense) => {
+        Some(v) if sense.better(v, b) => {
             if led(found, fresh, sense) {
                 format!(
                     "WARNING: {on}, the baseline \"{label}\" ({v:.6} {unit}) beats the optimum: {mine}; its lead on the search's draws ({search} against {}) lies within the ensemble's noise; raise objective.members and rerun.",

@@ -14,7 +14,7 @@ use crate::study::fresh_ensemble::{self, FreshEnsemble};
 use crate::study::full_beam;
 use crate::study::mixed::{CombinationSearch, STREAMS};
 use crate::study::progress::Progress;
-use crate::study::spec::{Sense, StudySpec};
+use crate::study::spec::StudySpec;
 use crate::study::Journal;
 use std::sync::Mutex;
 use std::time::Instant;
@@ -45,12 +45,7 @@ pub fn search<'a>(
         progress.inc(1);
         if let Some(v) = r.eval.objective {
             let mut b = best_so_far.lock().expect("best lock");
-            let better = match (*b, sense) {
-                (None, _) => true,
-                (Some(x), Sense::Maximise) => v > x,
-                (Some(x), Sense::Minimise) => v < x,
-            };
-            if better {
+            if b.is_none_or(|x| sense.better(v, x)) {
                 *b = Some(v);
                 progress.set_message(format!("best {} = {v:.5}", spec.objective.score));
             }

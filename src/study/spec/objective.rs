@@ -21,6 +21,14 @@ impl Sense {
             Sense::Minimise => v,
         }
     }
+
+    /// Whether score `a` is strictly better than `b` in this sense.
+    pub fn better(self, a: f64, b: f64) -> bool {
+        match self {
+            Sense::Maximise => a > b,
+            Sense::Minimise => a < b,
+        }
+    }
 }
 
 /// How the ensemble of perturbed runs is summarised.
