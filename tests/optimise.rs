@@ -151,6 +151,32 @@ fn json(path: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
 }
 
+/// `--resume` of a finished study: it exits 0 and its journal gains no
+/// line, so every evaluation was answered from it. Its stdout.
+fn resume_simulating_nothing(study: &Path, out: &Path) -> String {
+    let lines = || {
+        std::fs::read_to_string(out.join("journal.jsonl"))
+            .unwrap()
+            .lines()
+            .count()
+    };
+    let before = lines();
+    let (code, stdout, err) = optimise(study, out, &["--resume"]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(lines(), before, "the resume simulated something");
+    stdout
+}
+
+/// The baseline of a `best.json` with this label.
+fn baseline<'a>(best: &'a serde_json::Value, label: &str) -> &'a serde_json::Value {
+    best["baselines"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|b| b["label"] == label)
+        .unwrap_or_else(|| panic!("no baseline {label:?} in {best}"))
+}
+
 /// `vamp simulate --config CONFIG`, then `more`, into `out`: its summary.
 fn rerun(config: &Path, out: &Path, more: &[&str]) -> serde_json::Value {
     let mut args = vec!["simulate", "--config", config.to_str().unwrap()];
@@ -247,17 +273,8 @@ fn a_design_found_on_the_reduced_beam_is_checked_on_the_full_one() {
         "{full} vs {reduced}"
     );
     // a resume answers the check from the journal: nothing new is simulated
-    let lines = || {
-        std::fs::read_to_string(out.join("journal.jsonl"))
-            .unwrap()
-            .lines()
-            .count()
-    };
-    let before = lines();
-    let (code, stdout, err) = optimise(&study, &out, &["--resume"]);
-    assert_eq!(code, 0, "{err}");
+    let stdout = resume_simulating_nothing(&study, &out);
     assert!(stdout.contains("Checked on the full beam"), "{stdout}");
-    assert_eq!(lines(), before);
     assert_eq!(json(&out.join("best.json"))["full_beam_check"], *check);
 }
 
@@ -284,15 +301,10 @@ fn a_robust_answer_is_scored_again_on_a_fresh_ensemble() {
         best["best"]["objective_nominal"]
     );
     let label = fresh["strongest_baseline"]["label"].as_str().unwrap();
-    let baseline = best["baselines"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|b| b["label"] == label)
-        .unwrap();
+    let strongest = baseline(&best, label);
     assert_eq!(
-        fresh["strongest_baseline"]["objective"], baseline["evaluation"]["nominal"],
-        "{baseline}"
+        fresh["strongest_baseline"]["objective"], strongest["evaluation"]["nominal"],
+        "{strongest}"
     );
     assert!(std::fs::read_to_string(out.join("README.md"))
         .unwrap()
@@ -321,12 +333,7 @@ fn a_robust_answer_is_scored_again_on_a_fresh_ensemble() {
         strongest["label"], "base with the controller off",
         "{strongest}"
     );
-    let off_run = best["baselines"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|b| b["label"] == "base with the controller off")
-        .unwrap();
+    let off_run = baseline(&best, "base with the controller off");
     assert_eq!(strongest["objective"], off_run["evaluation"]["nominal"]);
     let resistor = dir.join("resistor");
     let (code, _, err) = vamp(&[
@@ -355,16 +362,7 @@ fn a_robust_answer_is_scored_again_on_a_fresh_ensemble() {
     assert_eq!(fresh["best"]["feasible"], true, "{fresh}");
     assert_ne!(fresh["best"]["objective"], best["best"]["objective"]);
     // a resume answers it from the journal: nothing new is simulated
-    let lines = || {
-        std::fs::read_to_string(out.join("journal.jsonl"))
-            .unwrap()
-            .lines()
-            .count()
-    };
-    let before = lines();
-    let (code, _, err) = optimise(&study, &out, &["--resume"]);
-    assert_eq!(code, 0, "{err}");
-    assert_eq!(lines(), before);
+    resume_simulating_nothing(&study, &out);
     assert_eq!(json(&out.join("best.json"))["fresh_ensemble"], fresh);
     // a nominal objective has no ensemble to draw again
     let nominal = SMALL.replace(

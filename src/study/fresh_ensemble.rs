@@ -191,42 +191,22 @@ pub fn words(found: &Evaluation, fresh: &FreshEnsemble, score: &str, sense: Sens
 mod tests {
     use super::*;
 
-    fn evaluation(objective: Option<f64>, reason: Option<&str>) -> Evaluation {
-        Evaluation {
-            key: String::new(),
-            values: vec![],
-            levels: vec![],
-            status: EvalStatus::Ok,
-            reason: reason.map(str::to_string),
-            feasible: objective.is_some(),
-            objective,
-            nominal: objective,
-            robust: objective,
-            objectives: vec![],
-            scores: Default::default(),
-            limit_time: None,
-            cost: 0.0,
-            simulations: 21,
-            wall_time_s: 0.0,
-        }
-    }
-
     fn fresh(best: Option<f64>, baseline: Option<f64>) -> FreshEnsemble {
         FreshEnsemble {
             members: 20,
             search_members: 5,
-            best: evaluation(best, best.is_none().then_some("a member hit the limit")),
+            best: Evaluation::stub(best, best.is_none().then_some("a member hit the limit")),
             baseline: Some(FreshBaseline {
                 label: "mechanism.l2 alone".into(),
                 search: Some(1.20),
-                fresh: evaluation(baseline, None),
+                fresh: Evaluation::stub(baseline, None),
             }),
         }
     }
 
     #[test]
     fn a_baseline_that_wins_on_the_fresh_ensemble_is_a_warning() {
-        let found = evaluation(Some(1.30), None);
+        let found = Evaluation::stub(Some(1.30), None);
         let s = "decay_rate_energy";
         let held = fresh(Some(1.24), Some(1.10));
         assert!(holds(&held, Sense::Maximise));
@@ -251,7 +231,7 @@ mod tests {
             "{w}"
         );
         // a baseline that won on the search's draws too had no lead to lose
-        let behind = evaluation(Some(1.15), None);
+        let behind = Evaluation::stub(Some(1.15), None);
         assert!(!warns(&behind, &lost, Sense::Maximise));
         let w = words(&behind, &lost, s, Sense::Maximise);
         assert!(

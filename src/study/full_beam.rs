@@ -62,48 +62,24 @@ pub fn words(found: &Evaluation, check: &Evaluation, score: &str) -> String {
 mod tests {
     use super::*;
 
-    fn evaluation(objective: Option<f64>, feasible: bool, reason: Option<&str>) -> Evaluation {
-        Evaluation {
-            key: String::new(),
-            values: vec![],
-            levels: vec![],
-            status: EvalStatus::Ok,
-            reason: reason.map(str::to_string),
-            feasible,
-            objective,
-            nominal: objective,
-            robust: objective,
-            objectives: vec![],
-            scores: Default::default(),
-            limit_time: None,
-            cost: 0.0,
-            simulations: 6,
-            wall_time_s: 0.0,
-        }
-    }
-
     #[test]
     fn a_design_that_fails_on_the_full_beam_is_a_warning_with_its_reason() {
-        let found = evaluation(Some(0.25), true, None);
-        let failed = evaluation(
-            None,
-            false,
-            Some("peak_current_a = 0.2521 A above its max 0.252"),
-        );
+        let found = Evaluation::stub(Some(0.25), None);
+        let failed = Evaluation::stub(None, Some("peak_current_a = 0.2521 A above its max 0.252"));
         let w = words(&found, &failed, "decay_rate_energy");
         assert!(w.starts_with("WARNING"), "{w}");
         assert!(
             w.contains("peak_current_a = 0.2521 A above its max 0.252"),
             "{w}"
         );
-        let held = evaluation(Some(0.2501), true, None);
+        let held = Evaluation::stub(Some(0.2501), None);
         let w = words(&found, &held, "decay_rate_energy");
         assert!(!w.contains("WARNING"), "{w}");
         assert!(
             w.contains("0.250100 1/s against 0.250000") && w.contains("+4.0e-4 relative"),
             "{w}"
         );
-        let mut timed_out = evaluation(None, false, Some("timed out"));
+        let mut timed_out = Evaluation::stub(None, Some("timed out"));
         timed_out.status = EvalStatus::Timeout;
         let w = words(&found, &timed_out, "decay_rate_energy");
         assert!(

@@ -108,6 +108,32 @@ pub struct Evaluation {
     pub wall_time_s: f64,
 }
 
+#[cfg(test)]
+impl Evaluation {
+    /// An evaluation that ended `ok`, with this objective (feasible when it
+    /// has one) and reason, and nothing else: for tests of the words built
+    /// from evaluations.
+    pub(crate) fn stub(objective: Option<f64>, reason: Option<&str>) -> Evaluation {
+        Evaluation {
+            key: String::new(),
+            values: vec![],
+            levels: vec![],
+            status: EvalStatus::Ok,
+            reason: reason.map(str::to_string),
+            feasible: objective.is_some(),
+            objective,
+            nominal: objective,
+            robust: objective,
+            objectives: vec![],
+            scores: Default::default(),
+            limit_time: None,
+            cost: 0.0,
+            simulations: 0,
+            wall_time_s: 0.0,
+        }
+    }
+}
+
 /// One perturbed member of the robust ensemble (common random numbers:
 /// the same perturbations for every design).
 #[derive(Debug, Clone, PartialEq, Serialize)]
