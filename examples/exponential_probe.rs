@@ -1,17 +1,18 @@
-//! An exponential integrator measured against the accuracy contract: Lawson's
-//! integrating-factor RK4 at a fixed step, with the bare beam's modes and
-//! the circuit's pole propagated exactly and the transmission's coupling
-//! (and the audit's quadratures) explicit.
+//! Exponential integrators measured against the accuracy contract: Cox and
+//! Matthews' ETDRK4 and Lawson's integrating-factor RK4 at a fixed step,
+//! with the bare beam's modes and the circuit's pole propagated exactly and
+//! the transmission's coupling (and the audit's quadratures) explicit.
 //!
 //! `cargo run --release --example exponential_probe -- CASE [--step=MS] [KEY=VALUE ...]`
 //!
-//! For steps of 0.5, 1, 2 and 5 ms (or the one `--step` names) it prints the steps, the right-hand-side
-//! evaluations, the energy audit at the steps' ends (a fraction of E(0);
-//! MODEL.md's bound is 1e-6) and the largest `|w_a - w_a,ref|` at the steps'
-//! ends on the output grid (a fraction of `max |w_a,ref|`; the bound is
-//! 1e-4), against a RODAS reference at 1e-10, beside RODAS at the default
-//! tolerance. It measures a route, it is not a solver of the workbench: no
-//! events, no dense output, no controller decisions.
+//! For steps of 0.5, 1, 2 and 5 ms (or the one `--step` names) it prints
+//! the steps, the right-hand-side evaluations, the energy audit at the
+//! steps' ends (a fraction of E(0); MODEL.md's bound is 1e-6) and the
+//! largest `|w_a - w_a,ref|` at the steps' ends on the output grid (a
+//! fraction of `max |w_a,ref|`; the bound is 1e-4), against a RODAS
+//! reference at 1e-10, beside RODAS at the default tolerance. It measures a
+//! route, it is not a solver of the workbench: no events, no dense output,
+//! no controller decisions, so it is meant for the uncontrolled cases.
 
 #[macro_use]
 mod common;
@@ -236,6 +237,7 @@ impl Split {
     }
 }
 
+/// Lawson's integrating-factor RK4 at a fixed step.
 fn lawson(
     split: &mut Split,
     y0: &[f64],
@@ -413,7 +415,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 fn run() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let Some(name) = args.first() else {
-        return Err("usage: exponential_probe CASE [KEY=VALUE ...]".into());
+        return Err("usage: exponential_probe CASE [--step=MS] [KEY=VALUE ...]".into());
     };
     let (steps, sets): (Vec<&String>, Vec<&String>) =
         args[1..].iter().partition(|a| a.starts_with("--step="));
