@@ -211,6 +211,37 @@ struct Outcome {
     stopped: Option<f64>,
 }
 
+/// What a step's end is checked against: the audit and the reference's `w_a`.
+struct Check<'a> {
+    /// E(0), J.
+    e0: f64,
+    /// L_t, H (zero where the current is not a state).
+    inductance: f64,
+    /// The reference's `w_a` on the output grid, m.
+    w_ref: &'a [f64],
+    /// The output step, s.
+    dt: f64,
+}
+
+impl Check<'_> {
+    /// Record the audit and the `w_a` gap at a step's end at `t`; false
+    /// where the transmission cannot reach the state.
+    fn step_end(&self, sys: &Coupled, t: f64, y: &[f64], out: &mut Outcome) -> bool {
+        let Some((e, w)) = energy(sys, self.inductance, t, y) else {
+            out.stopped = Some(t);
+            return false;
+        };
+        let a = sys.layout.audit;
+        let residual = self.e0 - e - y[a] - y[a + 1] - y[a + 3] + y[a + 2] + y[a + 4];
+        out.audit = out.audit.max(residual.abs() / self.e0);
+        let idx = (t / self.dt).round();
+        if (idx * self.dt - t).abs() < 1e-9 * self.dt && (idx as usize) < self.w_ref.len() {
+            out.gap = out.gap.max((w - self.w_ref[idx as usize]).abs());
+        }
+        true
+    }
+}
+
 /// The explicit part `N(y) = f(y) - A y` of the right-hand side.
 struct Split {
     sys: Coupled,
@@ -238,20 +269,11 @@ impl Split {
 }
 
 /// Lawson's integrating-factor RK4 at a fixed step.
-fn lawson(
-    split: &mut Split,
-    y0: &[f64],
-    h: f64,
-    duration: f64,
-    w_ref: &[f64],
-    dt: f64,
-    inductance: f64,
-) -> Outcome {
+fn lawson(split: &mut Split, y0: &[f64], h: f64, duration: f64, check: &Check) -> Outcome {
     let lay = split.sys.layout;
-    let (n, len, cur, a) = (lay.n, lay.len, lay.current, lay.audit);
+    let (n, len, cur) = (lay.n, lay.len, lay.current);
     let full = Propagator::new(&split.omega2, &split.damp, split.pole, h);
     let half = Propagator::new(&split.omega2, &split.damp, split.pole, h / 2.0);
-    let (e0, _) = energy(&split.sys, inductance, 0.0, y0).expect("the initial state is assembled");
     let mut y = y0.to_vec();
     let mut k = [
         vec![0.0; len],
@@ -307,36 +329,19 @@ fn lawson(
         for j in 0..len {
             y[j] = yf[j] + h / 6.0 * (k[0][j] + 2.0 * x[j] + k[3][j]);
         }
-        let t1 = t + h;
-        let Some((e, w)) = energy(&split.sys, inductance, t1, &y) else {
-            out.stopped = Some(t1);
+        if !check.step_end(&split.sys, t + h, &y, &mut out) {
             out.steps = s + 1;
             break;
-        };
-        let residual = e0 - e - y[a] - y[a + 1] - y[a + 3] + y[a + 2] + y[a + 4];
-        out.audit = out.audit.max(residual.abs() / e0);
-        let idx = (t1 / dt).round();
-        if (idx * dt - t1).abs() < 1e-9 * dt && (idx as usize) < w_ref.len() {
-            out.gap = out.gap.max((w - w_ref[idx as usize]).abs());
         }
     }
     out
 }
 
 /// Cox and Matthews' ETDRK4 at a fixed step.
-fn etdrk4(
-    split: &mut Split,
-    y0: &[f64],
-    h: f64,
-    duration: f64,
-    w_ref: &[f64],
-    dt: f64,
-    inductance: f64,
-) -> Outcome {
+fn etdrk4(split: &mut Split, y0: &[f64], h: f64, duration: f64, check: &Check) -> Outcome {
     let lay = split.sys.layout;
-    let (n, len, cur, a) = (lay.n, lay.len, lay.current, lay.audit);
+    let (n, len, cur) = (lay.n, lay.len, lay.current);
     let etd = Etd::new(&split.omega2, &split.damp, split.pole, h);
-    let (e0, _) = energy(&split.sys, inductance, 0.0, y0).expect("the initial state is assembled");
     let mut y = y0.to_vec();
     let (mut nu, mut na, mut nb, mut nc) = (
         vec![0.0; len],
@@ -392,17 +397,9 @@ fn etdrk4(
         etd.add(n, cur, |b| b.f2, 2.0 * h, &na, &mut x);
         etd.add(n, cur, |b| b.f3, h, &nc, &mut x);
         y.copy_from_slice(&x);
-        let t1 = t + h;
-        let Some((e, w)) = energy(&split.sys, inductance, t1, &y) else {
-            out.stopped = Some(t1);
+        if !check.step_end(&split.sys, t + h, &y, &mut out) {
             out.steps = s + 1;
             break;
-        };
-        let residual = e0 - e - y[a] - y[a + 1] - y[a + 3] + y[a + 2] + y[a + 4];
-        out.audit = out.audit.max(residual.abs() / e0);
-        let idx = (t1 / dt).round();
-        if (idx * dt - t1).abs() < 1e-9 * dt && (idx as usize) < w_ref.len() {
-            out.gap = out.gap.max((w - w_ref[idx as usize]).abs());
         }
     }
     out
@@ -475,19 +472,19 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         pole,
     };
     let dt = model.simulation.output_step;
-    type Method = fn(&mut Split, &[f64], f64, f64, &[f64], f64, f64) -> Outcome;
+    let (e0, _) =
+        energy(&split.sys, inductance, 0.0, &y0).ok_or("the initial state has no pose")?;
+    let check = Check {
+        e0,
+        inductance,
+        w_ref,
+        dt,
+    };
+    type Method = fn(&mut Split, &[f64], f64, f64, &Check) -> Outcome;
     let methods: [(&str, Method); 2] = [("Lawson RK4", lawson), ("ETDRK4", etdrk4)];
     for (label, method) in methods {
         for &h in &steps {
-            let o = method(
-                &mut split,
-                &y0,
-                h,
-                model.simulation.duration,
-                w_ref,
-                dt,
-                inductance,
-            );
+            let o = method(&mut split, &y0, h, model.simulation.duration, &check);
             let stop = o
                 .stopped
                 .map_or(String::new(), |t| format!(" (stopped at t = {t:.3} s)"));
