@@ -417,7 +417,13 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     let (steps, sets): (Vec<&String>, Vec<&String>) =
         args[1..].iter().partition(|a| a.starts_with("--step="));
     let steps: Vec<f64> = match steps.last() {
-        Some(a) => vec![a["--step=".len()..].parse::<f64>()? * 1e-3],
+        Some(a) => {
+            let ms = &a["--step=".len()..];
+            match ms.parse::<f64>() {
+                Ok(v) if v > 0.0 && v.is_finite() => vec![v * 1e-3],
+                _ => return Err(format!("--step = {ms}: the step in ms, a positive number").into()),
+            }
+        }
         None => STEPS.to_vec(),
     };
     let model = vamp::cases::case(name)?.with_overrides(&sets)?;
