@@ -25,76 +25,10 @@ use vamp::sim::{simulate_with, RunOptions};
 /// The fixed steps tried, s.
 const STEPS: [f64; 4] = [0.5e-3, 1.0e-3, 2.0e-3, 5.0e-3];
 
-/// The exact propagator of the linear part over one step: per mode the
-/// 2x2 matrix on `(eta, eta')`, and the circuit pole's factor.
-struct Propagator {
-    modes: Vec<[f64; 4]>,
-    circuit: f64,
-}
-
-impl Propagator {
-    fn new(omega2: &[f64], damp: &[f64], pole: f64, h: f64) -> Propagator {
-        let modes = omega2
-            .iter()
-            .zip(damp)
-            .map(|(&w2, &d)| expm2([0.0, 1.0, -w2, -d], h))
-            .collect();
-        Propagator {
-            modes,
-            circuit: (pole * h).exp(),
-        }
-    }
-
-    /// `x <- E x` (the quadratures have no linear part).
-    fn apply(&self, n: usize, current: Option<usize>, x: &mut [f64]) {
-        for (k, m) in self.modes.iter().enumerate() {
-            let (e, v) = (x[k], x[n + k]);
-            x[k] = m[0] * e + m[1] * v;
-            x[n + k] = m[2] * e + m[3] * v;
-        }
-        if let Some(i) = current {
-            x[i] *= self.circuit;
-        }
-    }
-}
-
-/// `exp(a h)` of a 2x2 matrix (row major), by scaling and squaring.
-fn expm2(a: [f64; 4], h: f64) -> [f64; 4] {
-    let norm = (a[0].abs() + a[1].abs()).max(a[2].abs() + a[3].abs()) * h;
-    let mut squarings = 0;
-    while norm / f64::powi(2.0, squarings) > 0.5 {
-        squarings += 1;
-    }
-    let sc = h / f64::powi(2.0, squarings);
-    let b = a.map(|v| v * sc);
-    let mut e = [1.0, 0.0, 0.0, 1.0];
-    let mut term = e;
-    for k in 1..20 {
-        term = mul(term, b).map(|v| v / k as f64);
-        for (ei, ti) in e.iter_mut().zip(term) {
-            *ei += ti;
-        }
-    }
-    for _ in 0..squarings {
-        e = mul(e, e);
-    }
-    e
-}
-
-fn mul(a: [f64; 4], b: [f64; 4]) -> [f64; 4] {
-    [
-        a[0] * b[0] + a[1] * b[2],
-        a[0] * b[1] + a[1] * b[3],
-        a[2] * b[0] + a[3] * b[2],
-        a[2] * b[1] + a[3] * b[3],
-    ]
-}
-
 /// The coefficients of Cox and Matthews' ETDRK4 for one linear block (a
 /// mode's 2x2 matrix on `(eta, eta')`, row major, or a scalar pole in its
 /// first entry): `exp(hL/2)`, `phi1(hL/2)`, `exp(hL)` and the three
 /// combinations of `phi1..phi3(hL)` that weigh the stages.
-#[derive(Clone, Copy)]
 struct EtdBlock {
     e_half: [f64; 4],
     p_half: [f64; 4],
@@ -144,8 +78,9 @@ fn phis(a: [f64; 4], h: f64) -> ([f64; 4], [f64; 4], [f64; 4], [f64; 4]) {
     (block(0), block(2), block(4), block(6))
 }
 
-/// The ETDRK4 coefficients of the whole state: the modes, the circuit's
-/// pole, and the rest (quadratures, a charge) without a linear part.
+/// The exact linear part's coefficients over the whole state: the modes,
+/// the circuit's pole, and the rest (quadratures, a charge) without a
+/// linear part. ETDRK4 uses them all, Lawson `exp(hL/2)` and `exp(hL)`.
 struct Etd {
     modes: Vec<EtdBlock>,
     circuit: EtdBlock,
@@ -268,93 +203,174 @@ impl Split {
     }
 }
 
-/// Lawson's integrating-factor RK4 at a fixed step.
-fn lawson(split: &mut Split, y0: &[f64], h: f64, duration: f64, check: &Check) -> Outcome {
-    let lay = split.sys.layout;
-    let (n, len, cur) = (lay.n, lay.len, lay.current);
-    let full = Propagator::new(&split.omega2, &split.damp, split.pole, h);
-    let half = Propagator::new(&split.omega2, &split.damp, split.pole, h / 2.0);
-    let mut y = y0.to_vec();
-    let mut k = [
-        vec![0.0; len],
-        vec![0.0; len],
-        vec![0.0; len],
-        vec![0.0; len],
-    ];
-    let (mut x, mut yh, mut yf) = (vec![0.0; len], vec![0.0; len], vec![0.0; len]);
-    let steps = (duration / h).round() as usize;
-    let mut out = Outcome {
-        steps,
-        evaluations: 0,
-        audit: 0.0,
-        gap: 0.0,
-        stopped: None,
-    };
-    for s in 0..steps {
-        let t = s as f64 * h;
-        let mut ok = split.explicit(t, &y, &mut k[0]);
-        for j in 0..len {
-            x[j] = y[j] + 0.5 * h * k[0][j];
-        }
-        half.apply(n, cur, &mut x);
-        ok = ok && split.explicit(t + 0.5 * h, &x, &mut k[1]);
-        yh.copy_from_slice(&y);
-        half.apply(n, cur, &mut yh);
-        for j in 0..len {
-            x[j] = yh[j] + 0.5 * h * k[1][j];
-        }
-        ok = ok && split.explicit(t + 0.5 * h, &x, &mut k[2]);
-        yf.copy_from_slice(&yh);
-        half.apply(n, cur, &mut yf);
-        for j in 0..len {
-            x[j] = h * k[2][j];
-        }
-        half.apply(n, cur, &mut x);
-        for j in 0..len {
-            x[j] += yf[j];
-        }
-        ok = ok && split.explicit(t + h, &x, &mut k[3]);
-        out.evaluations += 4;
-        if !ok {
-            out.stopped = Some(t);
-            out.steps = s;
-            break;
-        }
-        // y+ = E(h) y + h/6 (E(h) k1 + 2 E(h/2) (k2 + k3) + k4)
-        full.apply(n, cur, &mut k[0]);
-        for j in 0..len {
-            x[j] = k[1][j] + k[2][j];
-        }
-        half.apply(n, cur, &mut x);
-        for j in 0..len {
-            y[j] = yf[j] + h / 6.0 * (k[0][j] + 2.0 * x[j] + k[3][j]);
-        }
-        if !check.step_end(&split.sys, t + h, &y, &mut out) {
-            out.steps = s + 1;
-            break;
-        }
-    }
-    out
+/// One fixed step of an exponential method.
+trait Method {
+    /// Advance `y` from `t` by the method's step; false where a stage
+    /// leaves the transmission's reach or is not finite.
+    fn step(&mut self, split: &mut Split, t: f64, y: &mut [f64]) -> bool;
 }
 
-/// Cox and Matthews' ETDRK4 at a fixed step.
-fn etdrk4(split: &mut Split, y0: &[f64], h: f64, duration: f64, check: &Check) -> Outcome {
-    let lay = split.sys.layout;
-    let (n, len, cur) = (lay.n, lay.len, lay.current);
-    let etd = Etd::new(&split.omega2, &split.damp, split.pole, h);
-    let mut y = y0.to_vec();
-    let (mut nu, mut na, mut nb, mut nc) = (
-        vec![0.0; len],
-        vec![0.0; len],
-        vec![0.0; len],
-        vec![0.0; len],
-    );
-    let (mut sa, mut sb, mut sc, mut x) = (
-        vec![0.0; len],
-        vec![0.0; len],
-        vec![0.0; len],
-        vec![0.0; len],
-    );
+/// Lawson's integrating-factor RK4: RK4 on `exp(-tL) y`, so its stages
+/// see the explicit part through `exp(hL/2)` and `exp(hL)`.
+struct Lawson {
+    etd: Etd,
+    h: f64,
+    k: [Vec<f64>; 4],
+    x: Vec<f64>,
+    yh: Vec<f64>,
+    yf: Vec<f64>,
+}
+
+impl Lawson {
+    fn new(split: &Split, h: f64) -> Lawson {
+        let len = split.sys.layout.len;
+        Lawson {
+            etd: Etd::new(&split.omega2, &split.damp, split.pole, h),
+            h,
+            k: std::array::from_fn(|_| vec![0.0; len]),
+            x: vec![0.0; len],
+            yh: vec![0.0; len],
+            yf: vec![0.0; len],
+        }
+    }
+}
+
+impl Method for Lawson {
+    fn step(&mut self, split: &mut Split, t: f64, y: &mut [f64]) -> bool {
+        let lay = split.sys.layout;
+        let (n, cur, h) = (lay.n, lay.current, self.h);
+        let Lawson {
+            etd, k, x, yh, yf, ..
+        } = self;
+        let mut ok = split.explicit(t, y, &mut k[0]);
+        // k2 = N(E(h/2) (y + h/2 k1))
+        for ((xj, yj), kj) in x.iter_mut().zip(y.iter()).zip(&k[0]) {
+            *xj = yj + 0.5 * h * kj;
+        }
+        yh.fill(0.0);
+        etd.add(n, cur, |b| b.e_half, 1.0, x, yh);
+        ok = ok && split.explicit(t + 0.5 * h, yh, &mut k[1]);
+        // k3 = N(E(h/2) y + h/2 k2)
+        yh.fill(0.0);
+        etd.add(n, cur, |b| b.e_half, 1.0, y, yh);
+        for ((xj, yj), kj) in x.iter_mut().zip(yh.iter()).zip(&k[1]) {
+            *xj = yj + 0.5 * h * kj;
+        }
+        ok = ok && split.explicit(t + 0.5 * h, x, &mut k[2]);
+        // k4 = N(E(h) y + h E(h/2) k3)
+        yf.fill(0.0);
+        etd.add(n, cur, |b| b.e_full, 1.0, y, yf);
+        x.copy_from_slice(yf);
+        etd.add(n, cur, |b| b.e_half, h, &k[2], x);
+        ok = ok && split.explicit(t + h, x, &mut k[3]);
+        if !ok {
+            return false;
+        }
+        // y+ = E(h) y + h/6 (E(h) k1 + 2 E(h/2) (k2 + k3) + k4)
+        for ((xj, a), b) in x.iter_mut().zip(&k[1]).zip(&k[2]) {
+            *xj = a + b;
+        }
+        for ((yj, fj), kj) in y.iter_mut().zip(yf.iter()).zip(&k[3]) {
+            *yj = fj + h / 6.0 * kj;
+        }
+        etd.add(n, cur, |b| b.e_full, h / 6.0, &k[0], y);
+        etd.add(n, cur, |b| b.e_half, h / 3.0, x, y);
+        true
+    }
+}
+
+/// Cox and Matthews' ETDRK4: the explicit part interpolated in time and
+/// integrated against the exact `exp((h - s) L)`.
+struct Etdrk4 {
+    etd: Etd,
+    h: f64,
+    /// N at the step's start and at the stages a, b, c.
+    nu: Vec<f64>,
+    na: Vec<f64>,
+    nb: Vec<f64>,
+    nc: Vec<f64>,
+    sa: Vec<f64>,
+    sb: Vec<f64>,
+    sc: Vec<f64>,
+    x: Vec<f64>,
+}
+
+impl Etdrk4 {
+    fn new(split: &Split, h: f64) -> Etdrk4 {
+        let len = split.sys.layout.len;
+        let v = || vec![0.0; len];
+        Etdrk4 {
+            etd: Etd::new(&split.omega2, &split.damp, split.pole, h),
+            h,
+            nu: v(),
+            na: v(),
+            nb: v(),
+            nc: v(),
+            sa: v(),
+            sb: v(),
+            sc: v(),
+            x: v(),
+        }
+    }
+}
+
+impl Method for Etdrk4 {
+    fn step(&mut self, split: &mut Split, t: f64, y: &mut [f64]) -> bool {
+        let lay = split.sys.layout;
+        let (n, cur, h) = (lay.n, lay.current, self.h);
+        let Etdrk4 {
+            etd,
+            nu,
+            na,
+            nb,
+            nc,
+            sa,
+            sb,
+            sc,
+            x,
+            ..
+        } = self;
+        let mut ok = split.explicit(t, y, nu);
+        sa.fill(0.0);
+        etd.add(n, cur, |b| b.e_half, 1.0, y, sa);
+        etd.add(n, cur, |b| b.p_half, 0.5 * h, nu, sa);
+        ok = ok && split.explicit(t + 0.5 * h, sa, na);
+        sb.fill(0.0);
+        etd.add(n, cur, |b| b.e_half, 1.0, y, sb);
+        etd.add(n, cur, |b| b.p_half, 0.5 * h, na, sb);
+        ok = ok && split.explicit(t + 0.5 * h, sb, nb);
+        sc.fill(0.0);
+        etd.add(n, cur, |b| b.e_half, 1.0, sa, sc);
+        for ((xj, b), u) in x.iter_mut().zip(nb.iter()).zip(nu.iter()) {
+            *xj = 2.0 * b - u;
+        }
+        etd.add(n, cur, |b| b.p_half, 0.5 * h, x, sc);
+        ok = ok && split.explicit(t + h, sc, nc);
+        if !ok {
+            return false;
+        }
+        x.fill(0.0);
+        etd.add(n, cur, |b| b.e_full, 1.0, y, x);
+        etd.add(n, cur, |b| b.f1, h, nu, x);
+        for (a, b) in na.iter_mut().zip(nb.iter()) {
+            *a += b;
+        }
+        etd.add(n, cur, |b| b.f2, 2.0 * h, na, x);
+        etd.add(n, cur, |b| b.f3, h, nc, x);
+        y.copy_from_slice(x);
+        true
+    }
+}
+
+/// A method's run at fixed steps over `duration`, each step's end checked.
+fn integrate(
+    split: &mut Split,
+    method: &mut dyn Method,
+    y0: &[f64],
+    h: f64,
+    duration: f64,
+    check: &Check,
+) -> Outcome {
     let steps = (duration / h).round() as usize;
     let mut out = Outcome {
         steps,
@@ -363,40 +379,15 @@ fn etdrk4(split: &mut Split, y0: &[f64], h: f64, duration: f64, check: &Check) -
         gap: 0.0,
         stopped: None,
     };
-    let zero = |v: &mut Vec<f64>| v.iter_mut().for_each(|x| *x = 0.0);
+    let mut y = y0.to_vec();
     for s in 0..steps {
         let t = s as f64 * h;
-        let mut ok = split.explicit(t, &y, &mut nu);
-        zero(&mut sa);
-        etd.add(n, cur, |b| b.e_half, 1.0, &y, &mut sa);
-        etd.add(n, cur, |b| b.p_half, 0.5 * h, &nu, &mut sa);
-        ok = ok && split.explicit(t + 0.5 * h, &sa, &mut na);
-        zero(&mut sb);
-        etd.add(n, cur, |b| b.e_half, 1.0, &y, &mut sb);
-        etd.add(n, cur, |b| b.p_half, 0.5 * h, &na, &mut sb);
-        ok = ok && split.explicit(t + 0.5 * h, &sb, &mut nb);
-        zero(&mut sc);
-        etd.add(n, cur, |b| b.e_half, 1.0, &sa, &mut sc);
-        for j in 0..len {
-            x[j] = 2.0 * nb[j] - nu[j];
-        }
-        etd.add(n, cur, |b| b.p_half, 0.5 * h, &x, &mut sc);
-        ok = ok && split.explicit(t + h, &sc, &mut nc);
         out.evaluations += 4;
-        if !ok {
+        if !method.step(split, t, &mut y) {
             out.stopped = Some(t);
             out.steps = s;
             break;
         }
-        zero(&mut x);
-        etd.add(n, cur, |b| b.e_full, 1.0, &y, &mut x);
-        etd.add(n, cur, |b| b.f1, h, &nu, &mut x);
-        for j in 0..len {
-            na[j] += nb[j];
-        }
-        etd.add(n, cur, |b| b.f2, 2.0 * h, &na, &mut x);
-        etd.add(n, cur, |b| b.f3, h, &nc, &mut x);
-        y.copy_from_slice(&x);
         if !check.step_end(&split.sys, t + h, &y, &mut out) {
             out.steps = s + 1;
             break;
@@ -486,11 +477,16 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         w_ref,
         dt,
     };
-    type Method = fn(&mut Split, &[f64], f64, f64, &Check) -> Outcome;
-    let methods: [(&str, Method); 2] = [("Lawson RK4", lawson), ("ETDRK4", etdrk4)];
-    for (label, method) in methods {
+    type Make = fn(&Split, f64) -> Box<dyn Method>;
+    let methods: [(&str, Make); 2] = [
+        ("Lawson RK4", |s, h| Box::new(Lawson::new(s, h))),
+        ("ETDRK4", |s, h| Box::new(Etdrk4::new(s, h))),
+    ];
+    for (label, make) in methods {
         for &h in &steps {
-            let o = method(&mut split, &y0, h, model.simulation.duration, &check);
+            let mut method = make(&split, h);
+            let duration = model.simulation.duration;
+            let o = integrate(&mut split, method.as_mut(), &y0, h, duration, &check);
             let stop = o
                 .stopped
                 .map_or(String::new(), |t| format!(" (stopped at t = {t:.3} s)"));
