@@ -3,9 +3,9 @@
 //! with the bare beam's modes and the circuit's pole propagated exactly and
 //! the transmission's coupling (and the audit's quadratures) explicit.
 //!
-//! `cargo run --release --example exponential_probe -- CASE [--step=MS] [KEY=VALUE ...]`
+//! `cargo run --release --example exponential_probe -- CASE [--step=MS[,MS...]] [KEY=VALUE ...]`
 //!
-//! For steps of 0.5, 1, 2 and 5 ms (or the one `--step` names) it prints
+//! For steps of 0.5, 1, 2 and 5 ms (or those `--step` names) it prints
 //! the steps, the right-hand-side evaluations, the energy audit at the
 //! steps' ends (a fraction of E(0); MODEL.md's bound is 1e-6) and the
 //! largest `|w_a - w_a,ref|` at the steps' ends on the output grid (a
@@ -17,10 +17,9 @@
 #[macro_use]
 mod common;
 
+use common::probe::{parse_steps, Check, Error, Outcome, Setup};
 use vamp::sim::integrator::StiffSystem;
-use vamp::sim::run::assemble;
 use vamp::sim::system::Coupled;
-use vamp::sim::{simulate_with, RunOptions};
 
 /// The fixed steps tried, s.
 const STEPS: [f64; 4] = [0.5e-3, 1.0e-3, 2.0e-3, 5.0e-3];
@@ -121,59 +120,6 @@ impl Etd {
             let m = if Some(j) == current { mc } else { mf };
             out[j] += c * m * x[j];
         }
-    }
-}
-
-/// The total energy E of a state, J, and its `w_a`, m.
-fn energy(sys: &Coupled, inductance: f64, t: f64, y: &[f64]) -> Option<(f64, f64)> {
-    let pr = sys.probe(t, y);
-    let it = sys.observe(&pr, &sys.controller.arm(t)).ok()?;
-    let e = sys.beam_energy(y)
-        + it.kinetic
-        + it.potential
-        + it.capacitor
-        + 0.5 * inductance * it.current * it.current;
-    Some((e, pr.w))
-}
-
-/// What one fixed-step run gives.
-struct Outcome {
-    steps: usize,
-    evaluations: usize,
-    audit: f64,
-    gap: f64,
-    /// Where the run could not go on, if it stopped.
-    stopped: Option<f64>,
-}
-
-/// What a step's end is checked against: the audit and the reference's `w_a`.
-struct Check<'a> {
-    /// E(0), J.
-    e0: f64,
-    /// L_t, H (zero where the current is not a state).
-    inductance: f64,
-    /// The reference's `w_a` on the output grid, m.
-    w_ref: &'a [f64],
-    /// The output step, s.
-    dt: f64,
-}
-
-impl Check<'_> {
-    /// Record the audit and the `w_a` gap at a step's end at `t`; false
-    /// where the transmission cannot reach the state.
-    fn step_end(&self, sys: &Coupled, t: f64, y: &[f64], out: &mut Outcome) -> bool {
-        let Some((e, w)) = energy(sys, self.inductance, t, y) else {
-            out.stopped = Some(t);
-            return false;
-        };
-        let a = sys.layout.audit;
-        let residual = self.e0 - e - y[a] - y[a + 1] - y[a + 3] + y[a + 2] + y[a + 4];
-        out.audit = out.audit.max(residual.abs() / self.e0);
-        let idx = (t / self.dt).round();
-        if (idx * self.dt - t).abs() < 1e-9 * self.dt && (idx as usize) < self.w_ref.len() {
-            out.gap = out.gap.max((w - self.w_ref[idx as usize]).abs());
-        }
-        true
     }
 }
 
@@ -374,17 +320,14 @@ fn integrate(
     let steps = (duration / h).round() as usize;
     let mut out = Outcome {
         steps,
-        evaluations: 0,
-        audit: 0.0,
-        gap: 0.0,
-        stopped: None,
+        ..Outcome::default()
     };
     let mut y = y0.to_vec();
     for s in 0..steps {
         let t = s as f64 * h;
         out.evaluations += 4;
         if !method.step(split, t, &mut y) {
-            out.stopped = Some(t);
+            out.stopped = Some((t, "a stage out of reach or not finite"));
             out.steps = s;
             break;
         }
@@ -396,86 +339,56 @@ fn integrate(
     out
 }
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
+fn main() -> Result<(), Error> {
     common::finish(run())
 }
 
-fn run() -> Result<(), Box<dyn std::error::Error>> {
+fn run() -> Result<(), Error> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let Some(name) = args.first() else {
-        return Err("usage: exponential_probe CASE [--step=MS] [KEY=VALUE ...]".into());
+        return Err("usage: exponential_probe CASE [--step=MS[,MS...]] [KEY=VALUE ...]".into());
     };
-    let (steps, sets): (Vec<&String>, Vec<&String>) =
-        args[1..].iter().partition(|a| a.starts_with("--step="));
-    let steps: Vec<f64> = match steps.last() {
-        Some(a) => {
-            let ms = &a["--step=".len()..];
-            match ms.parse::<f64>() {
-                Ok(v) if v > 0.0 && v.is_finite() => vec![v * 1e-3],
-                _ => return Err(format!("--step = {ms}: the step in ms, a positive number").into()),
-            }
-        }
+    let (steps, sets): (Vec<String>, Vec<String>) = args[1..]
+        .iter()
+        .cloned()
+        .partition(|a| a.starts_with("--step="));
+    let steps = match steps.last() {
+        Some(a) => parse_steps(&a["--step=".len()..])?,
         None => STEPS.to_vec(),
     };
-    let model = vamp::cases::case(name)?.with_overrides(&sets)?;
-    let at = |tol: f64| {
-        model.with_overrides(&[
-            format!("solver.tolerance={tol:e}"),
-            "solver.audit_refinements=0".to_string(),
-        ])
-    };
-    let reference = simulate_with(&at(1.0e-10)?, RunOptions::default())?;
-    let w_ref = &reference.series.w_attach;
-    let peak = w_ref.iter().fold(0.0_f64, |m, w| m.max(w.abs()));
-    let gap_of = |w: &[f64]| {
-        w.iter()
-            .zip(w_ref)
-            .fold(0.0_f64, |m, (a, b)| m.max((a - b).abs()))
-            / peak
-    };
-    let rodas = simulate_with(&model, RunOptions::default())?;
+    let Setup {
+        model,
+        mut sys,
+        y0,
+        check,
+        rodas,
+    } = Setup::new(name, &sets)?;
     say!("| {name} | steps | rhs evaluations | audit | w_a error |");
     say!("|---|---|---|---|---|");
     say!(
         "| RODAS, default tolerance | {} | {} | {:.2e} | {:.1e} |",
-        rodas.summary.steps,
-        rodas.summary.rhs_evaluations,
-        rodas.summary.energy_audit_residual,
-        gap_of(&rodas.series.w_attach)
+        rodas.steps,
+        rodas.evaluations,
+        rodas.audit,
+        rodas.gap / check.peak
     );
-    let asm = assemble(&model)?;
-    let y0 = asm.y0;
-    let mut sys = asm.system;
     let lay = sys.layout;
     // the circuit's pole, -(R_t + R) / L: the current's rate is affine in the current
     let mut pole = 0.0;
-    let inductance = match lay.current {
-        Some(i) => {
-            let (mut f0, mut f1) = (vec![0.0; lay.len], vec![0.0; lay.len]);
-            let mut y1 = y0.clone();
-            y1[i] += 1.0e-3;
-            sys.rhs(0.0, &y0, &mut f0).map_err(|e| format!("{e:?}"))?;
-            sys.rhs(0.0, &y1, &mut f1).map_err(|e| format!("{e:?}"))?;
-            pole = (f1[i] - f0[i]) / 1.0e-3;
-            sys.generator.inductance
-        }
-        None => 0.0,
-    };
+    if let Some(i) = lay.current {
+        let (mut f0, mut f1) = (vec![0.0; lay.len], vec![0.0; lay.len]);
+        let mut y1 = y0.clone();
+        y1[i] += 1.0e-3;
+        sys.rhs(0.0, &y0, &mut f0).map_err(|e| format!("{e:?}"))?;
+        sys.rhs(0.0, &y1, &mut f1).map_err(|e| format!("{e:?}"))?;
+        pole = (f1[i] - f0[i]) / 1.0e-3;
+    }
     let (omega2, damp) = (sys.omega2.clone(), sys.damp.clone());
     let mut split = Split {
         sys,
         omega2,
         damp,
         pole,
-    };
-    let dt = model.simulation.output_step;
-    let (e0, _) =
-        energy(&split.sys, inductance, 0.0, &y0).ok_or("the initial state has no pose")?;
-    let check = Check {
-        e0,
-        inductance,
-        w_ref,
-        dt,
     };
     type Make = fn(&Split, f64) -> Box<dyn Method>;
     let methods: [(&str, Make); 2] = [
@@ -487,16 +400,14 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
             let mut method = make(&split, h);
             let duration = model.simulation.duration;
             let o = integrate(&mut split, method.as_mut(), &y0, h, duration, &check);
-            let stop = o
-                .stopped
-                .map_or(String::new(), |t| format!(" (stopped at t = {t:.3} s)"));
             say!(
-                "| {label}, h = {} ms | {} | {} | {:.2e} | {:.1e}{stop} |",
+                "| {label}, h = {} ms | {} | {} | {:.2e} | {:.1e}{} |",
                 h * 1e3,
                 o.steps,
                 o.evaluations,
                 o.audit,
-                o.gap / peak
+                o.gap / check.peak,
+                o.stop_note()
             );
         }
     }

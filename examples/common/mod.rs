@@ -55,3 +55,5 @@ pub fn out_dir(name: &str) -> PathBuf {
         .map(PathBuf::from)
         .unwrap_or_else(|| std::env::temp_dir().join(name))
 }
+
+pub mod probe;
