@@ -1,6 +1,8 @@
 //! Implicit collocation measured against the accuracy contract: Gauss's
 //! methods of two and three stages (orders 4 and 6) and Radau IIA of three
-//! (order 5), at a fixed step on the full beam, solved by simplified Newton.
+//! (order 5), at a fixed step on the beam `solver.reduction` names (the
+//! full beam unless a `KEY=VALUE` says otherwise), solved by simplified
+//! Newton.
 //!
 //! `cargo run --release --example collocation_probe -- CASE [--step=MS[,MS...]]
 //! [--method=gauss2,gauss3,radau3] [--start=MS:MS] [--newton=TOL] [--modes] [KEY=VALUE ...]`
@@ -23,11 +25,12 @@
 //! |w_a,ref|`; the bound is 1e-4), against RODAS at 1e-10, beside RODAS at
 //! the default tolerance; with `--modes`, each beam mode's share of
 //! `w_a(0)` and the method's error in `w_a` from that mode alone, its
-//! modal propagator against the exact one. Its Jacobian, by central differences in every
-//! state at each step's start, and its dense LU of the stages' coupled
-//! system are the plainest there are: it measures steps and accuracy, not
-//! cost, and leaves the Jacobian's evaluations out of its count. No events,
-//! no dense output: it is meant for the uncontrolled cases.
+//! modal propagator against the exact one. Its Jacobian, by central
+//! differences in every state at each step's start, and its dense LU of
+//! the stages' coupled system are the plainest there are: it measures
+//! steps and accuracy, not cost, and leaves the Jacobian's evaluations out
+//! of its count. No events, no dense output: it is meant for the
+//! uncontrolled cases.
 
 #[macro_use]
 mod common;

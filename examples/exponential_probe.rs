@@ -1,7 +1,8 @@
 //! Exponential integrators measured against the accuracy contract: Cox and
 //! Matthews' ETDRK4 and Lawson's integrating-factor RK4 at a fixed step,
-//! with the bare beam's modes and the circuit's pole propagated exactly and
-//! the transmission's coupling (and the audit's quadratures) explicit.
+//! with the bare beam's modes (the reduced beam's where `solver.reduction`
+//! says so) and the circuit's pole propagated exactly and the
+//! transmission's coupling (and the audit's quadratures) explicit.
 //!
 //! `cargo run --release --example exponential_probe -- CASE [--step=MS[,MS...]] [KEY=VALUE ...]`
 //!
