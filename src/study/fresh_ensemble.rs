@@ -128,9 +128,7 @@ fn why_not(e: &Evaluation) -> String {
     if e.status == EvalStatus::Timeout {
         return "a member hit the study's evaluation.wall_limit_s (raise it and rerun with --resume)".into();
     }
-    e.reason
-        .clone()
-        .unwrap_or_else(|| format!("its evaluation ended {}", e.status.as_str()))
+    e.why_not()
 }
 
 /// The fresh ensemble in words, for the verdict: a warning where

@@ -50,10 +50,7 @@ pub fn words(found: &Evaluation, check: &Evaluation, score: &str) -> String {
         }
         _ => format!(
             "WARNING: {on}, the best design does not hold: {}. Rerun the study without solver.reduction, or with room on the binding constraint, before relying on it.",
-            check
-                .reason
-                .clone()
-                .unwrap_or_else(|| format!("its evaluation ended {}", check.status.as_str()))
+            check.why_not()
         ),
     }
 }

@@ -108,6 +108,15 @@ pub struct Evaluation {
     pub wall_time_s: f64,
 }
 
+impl Evaluation {
+    /// Why it has no objective, in words: its reason, or else how it ended.
+    pub fn why_not(&self) -> String {
+        self.reason
+            .clone()
+            .unwrap_or_else(|| format!("its evaluation ended {}", self.status.as_str()))
+    }
+}
+
 #[cfg(test)]
 impl Evaluation {
     /// An evaluation that ended `ok`, with this objective (feasible when it
