@@ -298,13 +298,15 @@ fn propagator(tab: &Tableau, l: Matrix2<f64>, h: f64) -> Matrix2<f64> {
 fn modes(sys: &Coupled, y0: &[f64], tab: &Tableau, h: f64, duration: f64) -> Result<(), Error> {
     let n = sys.layout.n;
     let zero = vec![0.0; sys.layout.len];
-    let w0 = sys.probe(0.0, y0).w - sys.probe(0.0, &zero).w;
+    // w_a is linear in the modal states: its value at rest is the offset
+    let rest = sys.probe(0.0, &zero).w;
+    let w0 = sys.probe(0.0, y0).w - rest;
     say!("| mode | f, Hz | damping ratio | decay time 1/(zeta w), ms | share of w_a(0) | {} error in w_a at {} ms, of w_a(0) |", tab.name, h * 1e3);
     say!("|---|---|---|---|---|---|");
     let mut unit = zero.clone();
     for k in 0..n {
         unit[k] = 1.0;
-        let phi = sys.probe(0.0, &unit).w - sys.probe(0.0, &zero).w;
+        let phi = sys.probe(0.0, &unit).w - rest;
         unit[k] = 0.0;
         let omega = sys.omega2[k].sqrt();
         let zeta = sys.damp[k] / (2.0 * omega);
