@@ -8,7 +8,7 @@ mod common;
 use common::{tmp, vamp};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
-use vamp::study::mixed::search;
+use vamp::study::mixed::{relaxed_point, relaxed_unit, search};
 use vamp::study::pareto::{self, hypervolume, Nsga2};
 use vamp::study::space::{Level, Point, Space};
 use vamp::study::spec::{Optimiser, Variable};
@@ -112,6 +112,52 @@ fn many_combinations_use_the_relaxed_swarm_and_still_find_the_optimum() {
 }
 
 #[test]
+fn a_baseline_is_encoded_for_the_relaxed_search_exactly() {
+    let mut threshold = Variable::numeric("controller.threshold", 0.02, 1.0, false);
+    threshold.when = Some("controller.kind=range-threshold".into());
+    let l2 = |min: f64| Variable::numeric("mechanism.l2", min, 0.2320, false);
+    let vars = vec![
+        categorical("controller.kind", &["none", "range-threshold"]),
+        threshold.clone(),
+        l2(0.2205),
+    ];
+    let base = Model::default();
+    let space = Space::new(&vars, &base).unwrap();
+    let model = |p: &Point| base.with_overrides(&space.sets(p)).unwrap();
+    // the base design, every variable at the base: the controller off
+    let at_base = Point {
+        values: vec![0.0; 3],
+        levels: vec![Level::Inactive; 3],
+    };
+    let (unit, explicit) = relaxed_unit(&space, &base, &at_base).unwrap();
+    assert_eq!(
+        explicit.levels,
+        vec![Level::Choice(0), Level::Inactive, Level::Number]
+    );
+    assert_eq!(explicit.values[2], base.mechanism.l2);
+    assert_eq!(model(&explicit), base);
+    let back = relaxed_point(&space, &unit);
+    assert_eq!(back.levels, explicit.levels);
+    assert!((back.values[2] - base.mechanism.l2).abs() < 1e-12);
+    // the threshold tuned alone with the controller on
+    let alone = Point {
+        values: vec![0.0, 0.4, 0.0],
+        levels: vec![Level::Choice(1), Level::Number, Level::Inactive],
+    };
+    let (unit, explicit) = relaxed_unit(&space, &base, &alone).unwrap();
+    assert_eq!(explicit.values[1..], [0.4, base.mechanism.l2]);
+    assert_eq!(relaxed_point(&space, &unit).levels, explicit.levels);
+    assert_eq!(model(&explicit).controller.threshold, 0.4);
+    // a base value outside the bounds has no encoding
+    let narrow = Space::new(
+        &[vars[0].clone(), threshold, l2(base.mechanism.l2 + 1e-3)],
+        &base,
+    )
+    .unwrap();
+    assert!(relaxed_unit(&narrow, &base, &at_base).is_none());
+}
+
+#[test]
 fn conditions_collapse_inactive_variables() {
     let mut threshold = Variable::numeric("controller.threshold", 0.02, 1.0, false);
     threshold.when = Some("controller.kind=range-threshold".into());
@@ -179,6 +225,7 @@ fn nsga2_reaches_95_percent_of_the_true_hypervolume_on_zdt1_and_zdt2() {
                 budget: 20_000,
                 seed: 11,
             },
+            &[],
         );
         let front: Vec<Vec<f64>> = pareto::non_dominated(&all)
             .into_iter()
@@ -191,6 +238,56 @@ fn nsga2_reaches_95_percent_of_the_true_hypervolume_on_zdt1_and_zdt2() {
             "ZDT{k}: {hv} above the true {exact}"
         );
     }
+}
+
+/// ZDT1 with a needle: within 1e-6 of one point the second objective drops
+/// by 0.5, a design no random or evolved search of a few hundred lands on.
+struct Needle(Vec<f64>);
+
+impl Problem for Needle {
+    type Input = [f64];
+    type Output = (Vec<f64>, f64);
+
+    fn evaluate(&self, s: usize, q: usize, x: &[f64]) -> (Vec<f64>, f64) {
+        let (mut f, v) = Zdt(1).evaluate(s, q, x);
+        if x.iter().zip(&self.0).all(|(a, b)| (a - b).abs() < 1e-6) {
+            f[1] -= 0.5;
+        }
+        (f, v)
+    }
+}
+
+#[test]
+fn a_seeded_front_matches_or_dominates_its_seeds() {
+    // on the true front (g = 1), where nothing else reaches f2 < 0
+    let needle = vec![0.3, 0.0, 0.0, 0.0];
+    let settings = Nsga2 {
+        population: 12,
+        budget: 240,
+        seed: 3,
+    };
+    let covers = |all: &[pareto::Member], p: &[f64]| {
+        pareto::non_dominated(all)
+            .into_iter()
+            .any(|i| all[i].objectives.iter().zip(p).all(|(a, b)| a <= b))
+    };
+    let target = Needle(needle.clone()).evaluate(0, 0, &needle).0;
+    let plain = pareto::run(&Needle(needle.clone()), 4, &settings, &[]);
+    assert!(
+        !covers(&plain, &target),
+        "the unseeded search found the needle"
+    );
+    let seeded = pareto::run(
+        &Needle(needle.clone()),
+        4,
+        &settings,
+        std::slice::from_ref(&needle),
+    );
+    assert_eq!(seeded[0].unit, needle, "the seed is the first member");
+    assert!(covers(&seeded, &target), "the seeded front lost its seed");
+    // the members after the seed are drawn as without it
+    assert_eq!(plain[1].unit, seeded[1].unit);
+    assert_eq!(seeded.len(), 240);
 }
 
 #[test]
@@ -515,6 +612,25 @@ population = 8
             (f[2].parse().unwrap(), f[3].parse().unwrap())
         })
         .collect();
+    // the feasible baselines in the box seeded the search, and the front
+    // matches or dominates each of them
+    let baselines = j["baselines"].as_array().unwrap();
+    let feasible: Vec<(f64, f64)> = baselines
+        .iter()
+        .filter(|b| b["in_box"] == true && b["evaluation"]["feasible"] == true)
+        .map(|b| {
+            let o = &b["evaluation"]["objectives"];
+            (o[0].as_f64().unwrap(), o[1].as_f64().unwrap())
+        })
+        .collect();
+    assert!(feasible.len() >= 3, "{baselines:?}");
+    assert_eq!(j["seeded_baselines"].as_u64(), Some(feasible.len() as u64));
+    for b in &feasible {
+        assert!(
+            rows.iter().any(|r| r.0 >= b.0 && r.1 <= b.1),
+            "baseline {b:?} beats the front {rows:?}"
+        );
+    }
     for (i, p) in rows.iter().enumerate() {
         for (j, q) in rows.iter().enumerate() {
             if i != j {

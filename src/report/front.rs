@@ -157,6 +157,7 @@ pub fn write(out: &Path, r: &FrontReport<'_>) -> Result<()> {
     let report = json!({
         "study": spec,
         "method": format!("NSGA-II, population {}, {} evaluations", r.settings.population, spec.study.budget),
+        "seeded_baselines": r.seeded,
         "evaluations": r.records.len(),
         "front_size": r.front.len(),
         "hypervolume": r.hypervolume,
@@ -193,6 +194,7 @@ pub fn write(out: &Path, r: &FrontReport<'_>) -> Result<()> {
         hypervolume: r.hypervolume,
         reference: &reference,
         baselines: &r.baselines,
+        seeded: r.seeded,
         evaluations: r.records.len(),
         wall_s: r.wall_s,
         threads: r.threads,

@@ -11,7 +11,7 @@
 //! journal), so they never count towards the study's budget or its optimum.
 
 use super::evaluate::{Evaluation, Evaluator};
-use super::space::{value_text, Level, Point};
+use super::space::{base_value, value_text, Level, Point};
 use super::spec::Sense;
 use crate::config::ControllerKind;
 use serde::Serialize;
@@ -54,12 +54,9 @@ pub struct Baseline {
     /// off where the study cannot say it), to evaluate it again.
     #[serde(skip)]
     pub extra: Vec<String>,
-}
-
-/// The value of a model key in the base model, as TOML.
-fn base_value(ev: &Evaluator<'_>, key: &str) -> Option<toml::Value> {
-    let (section, name) = key.split_once('.')?;
-    ev.base.to_table().get(section)?.get(name).cloned()
+    /// The design, its unset variables at the base.
+    #[serde(skip)]
+    pub point: Point,
 }
 
 /// Whether the base value of every variable lies in its range or choices;
@@ -69,7 +66,7 @@ fn base_outside(ev: &Evaluator<'_>, except: Option<usize>) -> Option<String> {
         if Some(i) == except {
             continue;
         }
-        let Some(b) = base_value(ev, &v.key) else {
+        let Some(b) = base_value(&ev.base, &v.key) else {
             continue;
         };
         let in_choices = v.options().iter().any(|c| value_text(c) == value_text(&b));
@@ -124,6 +121,7 @@ pub fn evaluate(ev: &Evaluator<'_>) -> Vec<Baseline> {
             outside,
             evaluation: e,
             extra,
+            point: p.clone(),
         });
     };
     let base = base_point(n);
@@ -138,7 +136,7 @@ pub fn evaluate(ev: &Evaluator<'_>) -> Vec<Baseline> {
     stream += 1;
     // each categorical variable at each of its other choices
     for (i, v) in vars.iter().enumerate() {
-        let b = base_value(ev, &v.key).map(|b| value_text(&b));
+        let b = base_value(&ev.base, &v.key).map(|b| value_text(&b));
         for (k, c) in v.options().iter().enumerate() {
             if v.is_range(k) || Some(value_text(c)) == b {
                 continue;

@@ -4,10 +4,11 @@
 
 use super::baselines::Baseline;
 use super::evaluate::{Evaluation, Evaluator, Record};
-use super::mixed::relaxed_point;
+use super::mixed::{relaxed_point, relaxed_unit};
 use super::pareto::{self, Member, Nsga2};
 use super::problem::Problem;
 use super::progress::Progress;
+use super::space::Point;
 use super::spec::{Sense, StudySpec};
 use super::Journal;
 use crate::config::Model;
@@ -18,6 +19,9 @@ use std::time::Instant;
 pub struct FrontCost<'a> {
     pub ev: &'a Evaluator<'a>,
     pub senses: Vec<Sense>,
+    /// Seeds: unit coordinates that stand for an exact design (a baseline,
+    /// whose coordinates decode to it only up to rounding).
+    pub pinned: Vec<(Vec<f64>, Point)>,
 }
 
 impl Problem for FrontCost<'_> {
@@ -25,11 +29,34 @@ impl Problem for FrontCost<'_> {
     type Output = (Vec<f64>, f64);
 
     fn evaluate(&self, stream: usize, seq: usize, unit: &[f64]) -> (Vec<f64>, f64) {
-        let e = self
-            .ev
-            .evaluate_point(stream, seq, &relaxed_point(&self.ev.space, unit));
+        let e = match self.pinned.iter().find(|(u, _)| u.as_slice() == unit) {
+            Some((_, p)) => self.ev.evaluate_point(stream, seq, p),
+            None => self
+                .ev
+                .evaluate_point(stream, seq, &relaxed_point(&self.ev.space, unit)),
+        };
         minimised(&e, &self.senses)
     }
+}
+
+/// The first population's seeds: every feasible baseline that lies in the
+/// box and that the relaxed encoding holds, once each, so that the front
+/// matches or dominates each of them however the random part of the search
+/// goes (a simple alternative is never left beating the answer).
+pub fn seeds(ev: &Evaluator<'_>, baselines: &[Baseline]) -> Vec<(Vec<f64>, Point)> {
+    let mut out: Vec<(Vec<f64>, Point)> = Vec::new();
+    for b in baselines {
+        if !(b.in_box && b.extra.is_empty() && b.evaluation.feasible) {
+            continue;
+        }
+        let Some(seed) = relaxed_unit(&ev.space, &ev.base, &b.point) else {
+            continue;
+        };
+        if !out.iter().any(|(u, _)| *u == seed.0) {
+            out.push(seed);
+        }
+    }
+    out
 }
 
 /// The objectives of an evaluation in minimised form, and its violation.
@@ -61,6 +88,8 @@ pub struct FrontReport<'a> {
     /// Index into `all` of the knee design.
     pub knee: Option<usize>,
     pub baselines: Vec<Baseline>,
+    /// How many of the first population's members were baselines.
+    pub seeded: usize,
     pub settings: Nsga2,
     pub wall_s: f64,
     pub threads: usize,
@@ -93,19 +122,23 @@ pub fn run<'a>(
     let ev = Evaluator::new(spec, base.clone(), journal).with_observer(move |_: &Record| {
         progress.inc(1);
     });
+    // the baselines first: the feasible ones in the box seed the search
+    let bev = Evaluator::new(spec, base.clone(), journal);
+    let baselines = super::baselines::evaluate(&bev);
     let cost = FrontCost {
         ev: &ev,
         senses: senses.clone(),
+        pinned: seeds(&ev, &baselines),
     };
     let settings = Nsga2 {
         population: spec.optimiser.population,
         budget: spec.study.budget,
         seed: spec.study.seed,
     };
-    let all: Vec<Member> = pareto::run(&cost, spec.variables.len(), &settings);
+    let units: Vec<Vec<f64>> = cost.pinned.iter().map(|(u, _)| u.clone()).collect();
+    let all: Vec<Member> = pareto::run(&cost, spec.variables.len(), &settings, &units);
+    let seeded = units.len().min(all.len());
     let records = ev.records();
-    let bev = Evaluator::new(spec, base.clone(), journal);
-    let baselines = super::baselines::evaluate(&bev);
     let wall_s = start.elapsed().as_secs_f64();
     let mut front = pareto::non_dominated(&all);
     front.sort_by(|&a, &b| all[a].objectives[0].total_cmp(&all[b].objectives[0]));
@@ -135,6 +168,7 @@ pub fn run<'a>(
         hypervolume,
         knee,
         baselines,
+        seeded,
         settings,
         wall_s,
         threads: rayon::current_num_threads(),

@@ -19,8 +19,9 @@
 use super::evaluate::Evaluator;
 use super::optimise::minimise;
 use super::problem::Problem;
-use super::space::{Combination, Point, Space};
+use super::space::{base_value, value_text, Combination, Level, Point, Space};
 use super::spec::{Method, Optimiser};
+use crate::config::Model;
 use serde::Serialize;
 
 /// Stream numbers reserved for each combination.
@@ -109,6 +110,64 @@ pub fn relaxed_point(space: &Space, unit: &[f64]) -> Point {
     let dims = space.numeric_dims(&combo);
     let sub: Vec<f64> = dims.iter().map(|&i| unit[i]).collect();
     space.point(&combo, &sub)
+}
+
+/// The relaxed encoding of a design whose unset variables stand at the base
+/// (a baseline): its unit coordinates, and the same design with every
+/// active variable set explicitly, to the exact value it stands for, so
+/// that evaluating that design is evaluating the baseline itself (the unit
+/// coordinates decode to it only up to rounding). None where the encoding
+/// cannot hold the design: a base value outside the variable's bounds or
+/// choices, or a number on a categorical variable's `range` choice.
+pub fn relaxed_unit(space: &Space, base: &Model, p: &Point) -> Option<(Vec<f64>, Point)> {
+    let vars = &space.variables;
+    let n = vars.len();
+    // the choices first: they decide which variables are active
+    let mut combo: Combination = vec![None; n];
+    for (i, v) in vars.iter().enumerate() {
+        combo[i] = match p.levels[i] {
+            _ if !v.is_categorical() => None,
+            Level::Choice(k) => Some(k),
+            Level::Number => return None,
+            Level::Inactive => base_value(base, &v.key).and_then(|b| {
+                (0..v.options().len())
+                    .find(|&k| !v.is_range(k) && value_text(&v.options()[k]) == value_text(&b))
+            }),
+        };
+    }
+    let mut unit = vec![0.5; n];
+    let mut explicit = Point {
+        values: vec![0.0; n],
+        levels: vec![Level::Inactive; n],
+    };
+    for (i, v) in vars.iter().enumerate() {
+        if !space.active(i, &combo) {
+            combo[i] = None;
+            continue;
+        }
+        if v.is_categorical() {
+            let k = combo[i]?;
+            unit[i] = (k as f64 + 0.5) / v.options().len() as f64;
+            explicit.levels[i] = Level::Choice(k);
+            continue;
+        }
+        let x = match p.levels[i] {
+            Level::Number => p.values[i],
+            Level::Inactive => {
+                let b = base_value(base, &v.key)?;
+                b.as_float().or_else(|| b.as_integer().map(|x| x as f64))?
+            }
+            Level::Choice(_) => return None,
+        };
+        if !(x >= v.min && x <= v.max) {
+            return None;
+        }
+        unit[i] = v.unit(x);
+        explicit.values[i] = x;
+        explicit.levels[i] = Level::Number;
+    }
+    // the unit coordinates must decode to the same choices and numbers
+    (relaxed_point(space, &unit).levels == explicit.levels).then_some((unit, explicit))
 }
 
 impl Problem for Relaxed<'_> {

@@ -172,11 +172,14 @@ fn rank_and_crowd(pop: &[Member]) -> (Vec<usize>, Vec<f64>) {
 
 /// Run NSGA-II over `[0, 1]^d`, asking `cost` for a design's objectives (to
 /// minimise) and its constraint violation (0 when feasible), every request
-/// on stream 0. Returns every member evaluated, in request order.
+/// on stream 0. The first population starts with `seeds` (at most a
+/// population of them), the rest drawn at random as without them. Returns
+/// every member evaluated, in request order.
 pub fn run(
     cost: &dyn Problem<Input = [f64], Output = (Vec<f64>, f64)>,
     d: usize,
     s: &Nsga2,
+    seeds: &[Vec<f64>],
 ) -> Vec<Member> {
     let n = s.population.max(4) & !1;
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(s.seed);
@@ -196,9 +199,12 @@ pub fn run(
             .collect()
     };
     let first_n = n.min(s.budget);
-    let init: Vec<Vec<f64>> = (0..first_n)
+    let mut init: Vec<Vec<f64>> = (0..first_n)
         .map(|_| (0..d).map(|_| rng.random::<f64>()).collect())
         .collect();
+    for (member, seed) in init.iter_mut().zip(seeds) {
+        member.clone_from(seed);
+    }
     let mut pop = eval(0, init);
     all.extend(pop.iter().cloned());
     while all.len() < s.budget {

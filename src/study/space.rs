@@ -21,6 +21,12 @@ use serde::{Deserialize, Serialize};
 /// The word in `choices` that stands for the numeric range `[min, max]`.
 pub const RANGE: &str = "range";
 
+/// The value of a model key in the base model, as TOML.
+pub fn base_value(base: &Model, key: &str) -> Option<toml::Value> {
+    let (section, name) = key.split_once('.')?;
+    base.to_table().get(section)?.get(name).cloned()
+}
+
 /// How one variable's entry of a design is read.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]

@@ -261,6 +261,8 @@ pub struct FrontView<'a> {
     pub hypervolume: f64,
     pub reference: &'a [f64],
     pub baselines: &'a [Baseline],
+    /// How many baselines seeded the first population.
+    pub seeded: usize,
     pub evaluations: usize,
     pub wall_s: f64,
     pub threads: usize,
@@ -287,12 +289,17 @@ pub fn front_readme(v: &FrontView<'_>) -> String {
         .collect();
     let _ = writeln!(
         s,
-        "(wall time {:.1} s on {} threads)\n\nNSGA-II over {} evaluations (population {}): {}. \
+        "(wall time {:.1} s on {} threads)\n\nNSGA-II over {} evaluations (population {}{}): {}. \
          {} designs are on the front; its hypervolume against the reference point {:?} is {:.6e}.\n",
         v.wall_s,
         v.threads,
         v.evaluations,
         v.spec.optimiser.population,
+        match v.seeded {
+            0 => String::new(),
+            1 => ", the first one seeded with the one feasible baseline in the box".into(),
+            k => format!(", the first one seeded with the {k} feasible baselines in the box"),
+        },
         objs.join(", "),
         v.front.len(),
         v.reference,
