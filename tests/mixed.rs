@@ -283,10 +283,16 @@ fn a_seeded_front_matches_or_dominates_its_seeds() {
         &settings,
         std::slice::from_ref(&needle),
     );
-    assert_eq!(seeded[0].unit, needle, "the seed is the first member");
+    // the random members are drawn as without the seed, which follows them
+    assert_eq!(
+        seeded[..12].iter().map(|m| &m.unit).collect::<Vec<_>>(),
+        plain[..12].iter().map(|m| &m.unit).collect::<Vec<_>>()
+    );
+    assert_eq!(
+        seeded[12].unit, needle,
+        "the seed follows the random members"
+    );
     assert!(covers(&seeded, &target), "the seeded front lost its seed");
-    // the members after the seed are drawn as without it
-    assert_eq!(plain[1].unit, seeded[1].unit);
     assert_eq!(seeded.len(), 240);
 }
 

@@ -137,7 +137,10 @@ pub fn run<'a>(
     };
     let units: Vec<Vec<f64>> = cost.pinned.iter().map(|(u, _)| u.clone()).collect();
     let all: Vec<Member> = pareto::run(&cost, spec.variables.len(), &settings, &units);
-    let seeded = units.len().min(all.len());
+    let seeded = units
+        .iter()
+        .filter(|u| all.iter().any(|m| m.unit == **u))
+        .count();
     let records = ev.records();
     let wall_s = start.elapsed().as_secs_f64();
     let mut front = pareto::non_dominated(&all);

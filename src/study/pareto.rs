@@ -172,8 +172,8 @@ fn rank_and_crowd(pop: &[Member]) -> (Vec<usize>, Vec<f64>) {
 
 /// Run NSGA-II over `[0, 1]^d`, asking `cost` for a design's objectives (to
 /// minimise) and its constraint violation (0 when feasible), every request
-/// on stream 0. The first population starts with `seeds` (at most a
-/// population of them), the rest drawn at random as without them. Returns
+/// on stream 0. The first population is drawn at random and `seeds` join
+/// it (within the budget), evaluated after the random members. Returns
 /// every member evaluated, in request order.
 pub fn run(
     cost: &dyn Problem<Input = [f64], Output = (Vec<f64>, f64)>,
@@ -202,9 +202,9 @@ pub fn run(
     let mut init: Vec<Vec<f64>> = (0..first_n)
         .map(|_| (0..d).map(|_| rng.random::<f64>()).collect())
         .collect();
-    for (member, seed) in init.iter_mut().zip(seeds) {
-        member.clone_from(seed);
-    }
+    // the seeds join the random members (which they leave as they are, and
+    // diverse); the first selection brings the population back to n
+    init.extend(seeds.iter().take(s.budget - first_n).cloned());
     let mut pop = eval(0, init);
     all.extend(pop.iter().cloned());
     while all.len() < s.budget {
