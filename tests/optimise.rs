@@ -518,6 +518,16 @@ fn bad_study_files_get_clear_errors() {
             &["generator.resistanse"],
         ),
         ("case = \"inertial-control\"", "case = \"nope\"", &["nope"]),
+        (
+            "min = 0.0005",
+            "min = 0.0005\nover = \"all\"",
+            &["over", "all", "nominal", "ensemble"],
+        ),
+        (
+            "robust = \"quantile\"\nquantile = 0.25\n\n[[constraint]]\nscore = \"min_reach_margin\"\nmin = 0.0005",
+            "robust = \"none\"\n\n[[constraint]]\nscore = \"min_reach_margin\"\nmin = 0.0005\nover = \"ensemble\"",
+            &["constraint[0].over", "ensemble", "robust objective"],
+        ),
     ];
     for (from, to, words) in cases {
         let text = if to.is_empty() {
@@ -551,4 +561,77 @@ fn bad_study_files_get_clear_errors() {
             assert!(err.contains(w), "{to}: `{}` lacks `{w}`", err.trim());
         }
     }
+}
+
+/// The study of `a_constraint_over_the_ensemble_holds_on_every_member`: the
+/// inertial dyad on its resistor, members at the nominal amplitude and 10 %
+/// above it, a current bound between the two runs' peaks.
+fn rating_study(max_a: f64, over: &str) -> String {
+    format!(
+        r#"
+[study]
+name = "rating"
+budget = 1
+
+[base]
+case = "inertial-resistor"
+set = ["simulation.duration=1.5"]
+
+[[variable]]
+key = "generator.resistance"
+min = 5.0
+max = 20.0
+
+[objective]
+robust = "mean"
+amplitude_factors = [1.0, 1.1]
+jitter = 0.0
+
+[[constraint]]
+score = "peak_current_a"
+max = {max_a}
+over = "{over}"
+"#
+    )
+}
+
+#[test]
+fn a_constraint_over_the_ensemble_holds_on_every_member() {
+    use vamp::study::space::Point;
+    use vamp::study::Evaluator;
+    let dir = tmp("over");
+    // the two runs' peak currents, simulated directly
+    let case = vamp::cases::case("inertial-resistor").unwrap();
+    let peak = |factor: f64| {
+        let w = case.initial.w_attach * factor;
+        let m = case
+            .with_overrides(&[
+                "simulation.duration=1.5".to_string(),
+                format!("initial.w_attach={w:?}"),
+            ])
+            .unwrap();
+        vamp::sim::simulate(&m).unwrap().summary.peak_current_a
+    };
+    let (nominal, larger) = (peak(1.0), peak(1.1));
+    assert!(larger > 1.05 * nominal, "{nominal} A, {larger} A");
+    let max_a = 0.5 * (nominal + larger);
+    let judge = |over: &str| {
+        let path = dir.join(format!("{over}.toml"));
+        std::fs::write(&path, rating_study(max_a, over)).unwrap();
+        let (spec, base) = vamp::study::spec::load(&path).unwrap();
+        let r = base.external_resistance().unwrap();
+        let e =
+            Evaluator::new(&spec, base.clone(), None).evaluate_point(0, 0, &Point::numbers(&[r]));
+        e
+    };
+    let on_nominal = judge("nominal");
+    assert!(on_nominal.feasible, "{:?}", on_nominal.reason);
+    let on_all = judge("ensemble");
+    assert!(!on_all.feasible);
+    let why = on_all.reason.unwrap_or_default();
+    assert!(
+        why.contains("member 2 (amplitude factor 1.1) breaks its constraint: peak_current_a"),
+        "{why}"
+    );
+    assert!(on_all.objective.is_none() && on_all.cost > 0.0);
 }

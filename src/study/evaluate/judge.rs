@@ -4,7 +4,7 @@
 use super::{EvalStatus, Evaluation, Evaluator};
 use crate::sim::{Status, Summary};
 use crate::study::space::Point;
-use crate::study::spec::{Robust, Sense};
+use crate::study::spec::{Over, Robust, Sense};
 use std::collections::BTreeMap;
 
 /// Value of a named score of a run summary.
@@ -82,22 +82,27 @@ impl Evaluator<'_> {
                         reasons.push(format!("{} is undefined", c.score));
                     }
                     Some(v) => {
-                        if let Some(lo) = c.min {
-                            if v < lo {
-                                violation += (lo - v) / lo.abs().max(1e-12);
-                                reasons.push(format!("{} = {v:.6} < {lo}", c.score));
-                            }
-                        }
-                        if let Some(hi) = c.max {
-                            if v > hi {
-                                violation += (v - hi) / hi.abs().max(1e-12);
-                                reasons.push(format!("{} = {v:.6} > {hi}", c.score));
-                            }
+                        if let Some((short, why)) = c.shortfall(v) {
+                            violation += short;
+                            reasons.push(why);
                         }
                     }
                 }
             }
         }
+        // the first constraint checked on the whole ensemble that a member breaks
+        let broken = |s: &Summary| {
+            spec.constraints
+                .iter()
+                .filter(|c| c.over == Over::Ensemble)
+                .find_map(|c| match score_of(s, &c.score) {
+                    Some(v) => c.shortfall(v).map(|(_, why)| why),
+                    // as on the nominal run: no reach limit meets a margin bound
+                    None if c.score == "min_reach_margin" => None,
+                    None => Some(format!("{} is undefined", c.score)),
+                })
+                .map(|why| format!("breaks its constraint: {why}"))
+        };
         // the robust objective over the members
         let robust = if spec.robust() == Robust::None {
             None
@@ -112,12 +117,13 @@ impl Evaluator<'_> {
                         status = EvalStatus::Timeout;
                         Some("timed out".to_string())
                     }
-                    Ok(s) if s.status == Status::Ok => match score_of(s, obj) {
-                        Some(v) => {
+                    Ok(s) if s.status == Status::Ok => match (score_of(s, obj), broken(s)) {
+                        (_, Some(why)) => Some(why),
+                        (Some(v), None) => {
                             vals.push(v);
                             None
                         }
-                        None => Some(format!("{obj} could not be fitted")),
+                        (None, None) => Some(format!("{obj} could not be fitted")),
                     },
                     Ok(s) => Some(match (s.limit_time, &s.reason) {
                         (Some(t), _) => format!("hit the hard limit at t = {t:.3} s"),

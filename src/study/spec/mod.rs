@@ -11,7 +11,7 @@ mod validate;
 mod variable;
 
 pub use load::{in_file, load, overlay_file, read_file};
-pub use objective::{Constraint, Objective, Robust, Sense, SCORES};
+pub use objective::{Constraint, Objective, Over, Robust, Sense, SCORES};
 pub use optimiser::{Method, Optimiser};
 pub use variable::{require_numeric, validate_variables, Variable};
 
@@ -257,6 +257,7 @@ mod tests {
                 score: "min_reach_margin".into(),
                 min: Some(0.001),
                 max: None,
+                over: Over::Nominal,
             }])
             .with_optimiser(Optimiser {
                 method: Method::NelderMead,

@@ -118,6 +118,45 @@ pub struct Constraint {
     pub score: String,
     pub min: Option<f64>,
     pub max: Option<f64>,
+    /// Which runs of a robust design the bound holds on.
+    #[serde(default, skip_serializing_if = "Over::is_nominal")]
+    pub over: Over,
+}
+
+impl Constraint {
+    /// The bound's shortfall relative to its size (0 where `v` meets it),
+    /// and the broken bound in words.
+    pub fn shortfall(&self, v: f64) -> Option<(f64, String)> {
+        match (self.min, self.max) {
+            (Some(lo), _) if v < lo => Some((
+                (lo - v) / lo.abs().max(1e-12),
+                format!("{} = {v:.6} < {lo}", self.score),
+            )),
+            (_, Some(hi)) if v > hi => Some((
+                (v - hi) / hi.abs().max(1e-12),
+                format!("{} = {v:.6} > {hi}", self.score),
+            )),
+            _ => None,
+        }
+    }
+}
+
+/// `constraint.over`: the runs of a design a constraint is checked on.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Over {
+    /// The nominal run alone (the ensemble's members need only end `ok`).
+    #[default]
+    Nominal,
+    /// The nominal run and every member of the robust ensemble: a member
+    /// that breaks the bound fails like one that hits the hard limit.
+    Ensemble,
+}
+
+impl Over {
+    fn is_nominal(&self) -> bool {
+        *self == Over::Nominal
+    }
 }
 
 /// Scores a study can optimise or constrain, with their units.

@@ -2,7 +2,7 @@
 //! the base model is checked when it is resolved.
 
 use super::objective::check_score;
-use super::{validate_variables, Method, Robust, StudySpec};
+use super::{validate_variables, Method, Over, Robust, StudySpec};
 use crate::config::{bad, ConfigError};
 
 impl StudySpec {
@@ -90,6 +90,13 @@ impl StudySpec {
                     &format!("constraint[{i}]"),
                     &c.score,
                     "needs min or max",
+                ));
+            }
+            if c.over == Over::Ensemble && self.robust() == Robust::None {
+                return Err(bad(
+                    &format!("constraint[{i}].over"),
+                    "ensemble",
+                    "needs a robust objective (objective.robust = \"mean\" or \"quantile\"); use \"nominal\" or leave it out",
                 ));
             }
         }
