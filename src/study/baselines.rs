@@ -244,6 +244,20 @@ pub fn alone(f: impl Fn(usize, f64) -> Evaluation) -> (f64, Evaluation) {
     best
 }
 
+/// The feasible baseline with the best objective (the first of equals), the
+/// one the verdict and the fresh ensemble both name.
+pub fn strongest(baselines: &[Baseline], sense: Sense) -> Option<&Baseline> {
+    baselines
+        .iter()
+        .filter(|b| b.evaluation.objective.is_some())
+        .reduce(
+            |x, y| match (x.evaluation.objective, y.evaluation.objective) {
+                (Some(a), Some(b)) if sense.better(b, a) => y,
+                _ => x,
+            },
+        )
+}
+
 /// The first line of a report: whether a baseline beats the optimum, and why.
 pub fn verdict(
     best: Option<&Evaluation>,
@@ -255,10 +269,7 @@ pub fn verdict(
         Sense::Maximise => a > b * (1.0 + 1e-9) + 1e-12,
         Sense::Minimise => a < b * (1.0 - 1e-9) - 1e-12,
     };
-    let top = baselines
-        .iter()
-        .filter_map(|b| b.evaluation.objective.map(|v| (b, v)))
-        .reduce(|x, y| if better(y.1, x.1) { y } else { x });
+    let top = strongest(baselines, sense).and_then(|b| b.evaluation.objective.map(|v| (b, v)));
     match (best.and_then(|e| e.objective), top) {
         (None, Some((b, v))) => format!(
             "WARNING: the search found no feasible design, but the baseline \"{}\" is feasible with {score} = {v:.6}.",
@@ -284,5 +295,40 @@ pub fn verdict(
                 .collect::<Vec<_>>()
                 .join(", ")
         ),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn baseline(label: &str, objective: f64) -> Baseline {
+        Baseline {
+            kind: BaselineKind::Alone,
+            label: label.into(),
+            sets: Vec::new(),
+            in_box: true,
+            outside: None,
+            evaluation: Evaluation::stub(Some(objective), None),
+            extra: Vec::new(),
+            point: Point::numbers(&[]),
+        }
+    }
+
+    #[test]
+    fn the_verdict_names_the_baseline_the_fresh_ensemble_scores() {
+        // two baselines 1e-10 apart (relative): the second is the strongest
+        let close = [
+            baseline("a alone", 0.5),
+            baseline("b alone", 0.5 * (1.0 + 1e-10)),
+        ];
+        assert_eq!(strongest(&close, Sense::Maximise).unwrap().label, "b alone");
+        let optimum = Evaluation::stub(Some(0.4), None);
+        let v = verdict(Some(&optimum), &close, Sense::Maximise, "decay_rate_energy");
+        assert!(v.starts_with("WARNING") && v.contains("\"b alone\""), "{v}");
+        // of equals, the first
+        let equal = [baseline("a alone", 0.5), baseline("b alone", 0.5)];
+        assert_eq!(strongest(&equal, Sense::Maximise).unwrap().label, "a alone");
+        assert_eq!(strongest(&equal, Sense::Minimise).unwrap().label, "a alone");
     }
 }

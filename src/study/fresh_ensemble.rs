@@ -51,19 +51,6 @@ pub struct FreshBaseline {
     pub fresh: Evaluation,
 }
 
-/// The feasible baseline with the best objective on the search's ensemble.
-pub fn strongest(baselines: &[Baseline], sense: Sense) -> Option<&Baseline> {
-    baselines
-        .iter()
-        .filter(|b| b.evaluation.objective.is_some())
-        .reduce(
-            |x, y| match (x.evaluation.objective, y.evaluation.objective) {
-                (Some(a), Some(b)) if sense.better(b, a) => y,
-                _ => x,
-            },
-        )
-}
-
 /// Score the best design (`found`, evaluated by the search) and the
 /// strongest baseline on the fresh ensemble of `fev`, an evaluator of
 /// [`spec`]'s study.
@@ -75,16 +62,17 @@ pub fn evaluate(
 ) -> FreshEnsemble {
     let (stream, seq, eval) = found;
     let best = fev.evaluate_point(stream, seq, &Evaluator::point_of(eval));
-    let baseline = strongest(baselines, fev.spec.objective.sense).map(|b| FreshBaseline {
-        label: b.label.clone(),
-        search: b.evaluation.objective,
-        fresh: fev.evaluate_with(
-            crate::study::baselines::BASELINE_STREAM,
-            0,
-            &Evaluator::point_of(&b.evaluation),
-            &b.extra,
-        ),
-    });
+    let baseline =
+        super::baselines::strongest(baselines, fev.spec.objective.sense).map(|b| FreshBaseline {
+            label: b.label.clone(),
+            search: b.evaluation.objective,
+            fresh: fev.evaluate_with(
+                crate::study::baselines::BASELINE_STREAM,
+                0,
+                &Evaluator::point_of(&b.evaluation),
+                &b.extra,
+            ),
+        });
     FreshEnsemble {
         members: fev.spec.members(),
         search_members,
