@@ -124,8 +124,8 @@ pub struct Constraint {
 }
 
 impl Constraint {
-    /// The bound's shortfall relative to its size (0 where `v` meets it),
-    /// and the broken bound in words.
+    /// Where `v` breaks the bound: the shortfall relative to the bound's
+    /// size, and the broken bound in words (None where `v` meets it).
     pub fn shortfall(&self, v: f64) -> Option<(f64, String)> {
         match (self.min, self.max) {
             (Some(lo), _) if v < lo => Some((
