@@ -65,6 +65,41 @@ fn best_point(method: Method, centre: Vec<f64>, budget: usize) -> (Vec<f64>, usi
 }
 
 #[test]
+fn a_polished_swarm_ends_nearer_the_optimum_within_the_same_budget() {
+    let centre = vec![0.31, 0.77, 0.52];
+    let run = |polish: f64| {
+        let f = Logged {
+            f: Quadratic {
+                centre: centre.clone(),
+            },
+            log: Default::default(),
+        };
+        let op = Optimiser {
+            particles: 12,
+            tolerance: 1e-6,
+            polish,
+            ..Optimiser::default()
+        };
+        let stopped = minimise(&f, 3, &op, 240, 5);
+        let log = f.log.into_inner().unwrap();
+        let best = log.iter().map(|(c, _)| *c).fold(f64::INFINITY, f64::min);
+        (best, log.len(), stopped)
+    };
+    let (plain, n_plain, _) = run(0.0);
+    let (polished, n, stopped) = run(0.25);
+    assert_eq!(n_plain, 240);
+    assert!(n <= 240, "{n} evaluations");
+    assert!(
+        stopped.len() == 2 && stopped[1].starts_with("polish"),
+        "{stopped:?}"
+    );
+    assert!(
+        polished < 1e-2 * plain,
+        "squared distance {polished:e} polished against {plain:e}"
+    );
+}
+
+#[test]
 fn every_optimiser_finds_a_bounded_optimum() {
     // interior optimum
     for (m, tol) in [(Method::ParticleSwarm, 2e-2), (Method::NelderMead, 1e-3)] {
@@ -511,6 +546,11 @@ fn bad_study_files_get_clear_errors() {
             "particles = 4",
             "particles = 4\nmethod = \"brent\"",
             &["optimiser.method", "one variable"],
+        ),
+        (
+            "particles = 4",
+            "particles = 4\npolish = 0.95",
+            &["optimiser.polish", "0.95", "[0, 0.9)"],
         ),
         (
             "key = \"generator.resistance\"",

@@ -56,6 +56,27 @@ struct Stream<'e> {
     id: usize,
     next: Mutex<usize>,
     budget: usize,
+    /// The least cost seen, its request number and its point (ties to the
+    /// earlier request, so the thread count cannot change it).
+    best: Mutex<Option<(f64, usize, Vec<f64>)>>,
+}
+
+impl<'e> Stream<'e> {
+    fn new(ev: &'e dyn Problem<Input = [f64], Output = f64>, id: usize, budget: usize) -> Self {
+        Stream {
+            ev,
+            id,
+            next: Mutex::new(0),
+            budget,
+            best: Mutex::new(None),
+        }
+    }
+
+    /// The point of the least cost seen.
+    fn best_point(&self) -> Option<Vec<f64>> {
+        let best = self.best.lock().expect("stream lock");
+        best.as_ref().map(|(_, _, x)| x.clone())
+    }
 }
 
 impl Stream<'_> {
@@ -82,11 +103,20 @@ impl Stream<'_> {
                 c
             })
             .collect();
-        self.ev.evaluate(self.id, seq, &unit) + outside
+        let cost = self.ev.evaluate(self.id, seq, &unit) + outside;
+        let mut best = self.best.lock().expect("stream lock");
+        let better = match &*best {
+            None => true,
+            Some((c, q, _)) => cost < *c || (cost == *c && seq < *q),
+        };
+        if better {
+            *best = Some((cost, seq, unit));
+        }
+        cost
     }
 }
 
-impl CostFunction for Stream<'_> {
+impl CostFunction for &Stream<'_> {
     type Param = Vec<f64>;
     type Output = f64;
 
@@ -195,20 +225,24 @@ pub fn minimise(
     };
     match op.method {
         Method::ParticleSwarm => {
-            let stream = Stream {
-                ev,
-                id: 0,
-                next: Mutex::new(0),
-                budget,
-            };
+            let polish = polish_budget(op, d, budget);
+            let stream = Stream::new(ev, 0, budget - polish);
             let solver = ParticleSwarm::new((vec![0.0; d], vec![1.0; d]), op.particles)
                 .with_rng_generator(Xoshiro256PlusPlus::seed_from_u64(seed));
-            let iters = (budget / op.particles) as u64 + 1;
-            let r = Executor::new(stream, solver)
+            let iters = ((budget - polish) / op.particles) as u64 + 1;
+            let r = Executor::new(&stream, solver)
                 .configure(|s| s.max_iters(iters))
                 .run()
                 .map(|r| format!("{:?}", r.state().termination_status));
-            vec![ended(r)]
+            let mut stopped = vec![ended(r)];
+            if let (true, Some(x0)) = (polish > 0, stream.best_point()) {
+                let local = Stream::new(ev, 1, polish);
+                stopped.push(format!(
+                    "polish: {}",
+                    ended(nelder_mead(&local, x0, POLISH_STEP, op.tolerance))
+                ));
+            }
+            stopped
         }
         Method::NelderMead => {
             let starts = op.starts;
@@ -227,41 +261,13 @@ pub fn minimise(
                 .par_iter()
                 .enumerate()
                 .map(|(s, x0)| {
-                    let stream = Stream {
-                        ev,
-                        id: s,
-                        next: Mutex::new(0),
-                        budget: share,
-                    };
-                    let mut simplex = vec![x0.clone()];
-                    for i in 0..d {
-                        let mut v = x0.clone();
-                        v[i] = if v[i] + 0.15 <= 1.0 {
-                            v[i] + 0.15
-                        } else {
-                            v[i] - 0.15
-                        };
-                        simplex.push(v);
-                    }
-                    let r = NelderMead::new(simplex)
-                        .with_sd_tolerance(op.tolerance * op.tolerance)
-                        .and_then(|nm| {
-                            Executor::new(stream, nm)
-                                .configure(|s| s.max_iters(10 * share as u64))
-                                .run()
-                                .map(|r| format!("{:?}", r.state().termination_status))
-                        });
-                    ended(r)
+                    let stream = Stream::new(ev, s, share);
+                    ended(nelder_mead(&stream, x0.clone(), 0.15, op.tolerance))
                 })
                 .collect()
         }
         Method::Brent | Method::GoldenSection => {
-            let stream = Stream {
-                ev,
-                id: 0,
-                next: Mutex::new(0),
-                budget,
-            };
+            let stream = Stream::new(ev, 0, budget);
             let line = Line(&stream);
             let r = if op.method == Method::Brent {
                 let solver = BrentOpt::new(0.0, 1.0).set_tolerance(1e-8, op.tolerance);
@@ -282,6 +288,51 @@ pub fn minimise(
             vec![ended(r)]
         }
     }
+}
+
+/// Side of the polish's first simplex in unit coordinates: local, a
+/// tenth of the spread a fresh Nelder-Mead start takes.
+const POLISH_STEP: f64 = 0.05;
+
+/// The share of a swarm's budget that polishes its best point: none where
+/// it would not pay for a simplex and a few moves.
+fn polish_budget(op: &Optimiser, d: usize, budget: usize) -> usize {
+    let polish = (op.polish * budget as f64).round() as usize;
+    if polish >= 3 * (d + 1) && budget - polish >= op.particles {
+        polish
+    } else {
+        0
+    }
+}
+
+/// Nelder-Mead on `stream` from `x0`, its first simplex `step` along each
+/// axis (inward at the box's edge), until the simplex's spread falls below
+/// `tolerance` or the stream's budget is spent.
+fn nelder_mead(
+    stream: &Stream<'_>,
+    x0: Vec<f64>,
+    step: f64,
+    tolerance: f64,
+) -> Result<String, Error> {
+    let mut simplex = vec![x0.clone()];
+    for i in 0..x0.len() {
+        let mut v = x0.clone();
+        v[i] = if v[i] + step <= 1.0 {
+            v[i] + step
+        } else {
+            v[i] - step
+        };
+        simplex.push(v);
+    }
+    let iters = 10 * stream.budget as u64;
+    NelderMead::new(simplex)
+        .with_sd_tolerance(tolerance * tolerance)
+        .and_then(|nm| {
+            Executor::new(stream, nm)
+                .configure(|s| s.max_iters(iters))
+                .run()
+                .map(|r| format!("{:?}", r.state().termination_status))
+        })
 }
 
 /// The best feasible record: least cost, ties to the earliest request.

@@ -40,6 +40,17 @@ pub struct Optimiser {
     /// Population of NSGA-II (multi-objective studies).
     #[serde(default = "default_population")]
     pub population: usize,
+    /// Particle swarm: the share of the budget that polishes the swarm's
+    /// best point by Nelder-Mead afterwards (a swarm of a few hundred
+    /// evaluations finds the right region, not the optimum on a
+    /// constraint's edge); 0, the default, leaves the whole budget to the
+    /// swarm.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub polish: f64,
+}
+
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
 }
 
 fn default_population() -> usize {
@@ -72,6 +83,7 @@ impl Default for Optimiser {
             tolerance: default_tolerance(),
             max_combinations: default_max_combinations(),
             population: default_population(),
+            polish: 0.0,
         }
     }
 }
@@ -98,6 +110,13 @@ impl Optimiser {
                 "optimiser.population",
                 self.population,
                 "must be at least 4",
+            ));
+        }
+        if !(0.0..0.9).contains(&self.polish) {
+            return Err(bad(
+                "optimiser.polish",
+                self.polish,
+                "must be in [0, 0.9): the share of a swarm's budget for its polish",
             ));
         }
         if self.starts < 1 {
