@@ -568,6 +568,11 @@ fn bad_study_files_get_clear_errors() {
             "robust = \"none\"\n\n[[constraint]]\nscore = \"min_reach_margin\"\nmin = 0.0005\nover = \"ensemble\"",
             &["constraint[0].over", "ensemble", "robust objective"],
         ),
+        (
+            "robust = \"quantile\"\nquantile = 0.25",
+            "robust = \"none\"\nworst_corner = true",
+            &["objective.worst_corner", "robust objective"],
+        ),
     ];
     for (from, to, words) in cases {
         let text = if to.is_empty() {
@@ -674,4 +679,81 @@ fn a_constraint_over_the_ensemble_holds_on_every_member() {
         "{why}"
     );
     assert!(on_all.objective.is_none() && on_all.cost > 0.0);
+}
+
+/// The study of `the_worst_corner_guards_the_start_the_draws_miss`: the arm
+/// length alone, jittered by up to 5 %, two drawn members at the nominal
+/// amplitude.
+fn corner_study(seed: u64, corner: bool) -> String {
+    format!(
+        r#"
+[study]
+name = "corner"
+seed = {seed}
+budget = 1
+
+[base]
+case = "inertial-resistor"
+set = ["simulation.duration=0.5"]
+
+[[variable]]
+key = "mechanism.l2"
+min = 0.2
+max = 0.3
+
+[objective]
+robust = "mean"
+amplitude_factors = [1.0]
+members = 2
+jitter = 0.05
+worst_corner = {corner}
+"#
+    )
+}
+
+#[test]
+fn the_worst_corner_guards_the_start_the_draws_miss() {
+    use vamp::study::space::Point;
+    use vamp::study::Evaluator;
+    let dir = tmp("corner");
+    let load = |seed: u64, corner: bool| {
+        let path = dir.join(format!("{seed}-{corner}.toml"));
+        std::fs::write(&path, corner_study(seed, corner)).unwrap();
+        vamp::study::spec::load(&path).unwrap()
+    };
+    // a seed whose two draws shorten the arm by less than 2 %
+    let seed = (1..200)
+        .find(|&s| {
+            let (spec, base) = load(s, false);
+            let ev = Evaluator::new(&spec, base, None);
+            ev.members.iter().all(|m| m.jitter[0] > -0.02)
+        })
+        .expect("a seed with mild draws");
+    let (spec, base) = load(seed, false);
+    // the arm length whose 5 % shorter corner starts half-way into the hard limit
+    let tol = base.simulation.limit_tolerance;
+    let outer = base.mechanism.l2 - vamp::sim::initial_reach_margin(&base);
+    let l2 = (outer + 0.5 * tol) / 0.95;
+    let design = Point::numbers(&[l2]);
+    let plain = Evaluator::new(&spec, base.clone(), None).evaluate_point(0, 0, &design);
+    assert!(plain.feasible, "{:?}", plain.reason);
+    assert_eq!(plain.simulations, 3);
+    let (spec, base) = load(seed, true);
+    let guarded = Evaluator::new(&spec, base, None).evaluate_point(0, 0, &design);
+    assert!(!guarded.feasible);
+    assert_eq!(guarded.simulations, 4);
+    let why = guarded.reason.unwrap_or_default();
+    assert!(
+        why.contains("the worst corner (amplitude factor 1,") && why.contains("cannot start"),
+        "{why}"
+    );
+    // the corner guards feasibility only: where it passes, the robust mean is
+    // the drawn members' alone
+    let safe = Point::numbers(&[0.235]);
+    let a =
+        Evaluator::new(&load(seed, false).0, load(seed, false).1, None).evaluate_point(0, 0, &safe);
+    let (spec, base) = load(seed, true);
+    let b = Evaluator::new(&spec, base, None).evaluate_point(0, 0, &safe);
+    assert!(a.feasible && b.feasible, "{:?} {:?}", a.reason, b.reason);
+    assert_eq!(a.robust, b.robust);
 }

@@ -324,3 +324,38 @@ fn a_scores_only_run_gives_the_full_runs_summary_bit_for_bit() {
     }
     assert!(limit_seen, "one variant should stop at the hard limit");
 }
+
+#[test]
+fn the_initial_reach_margin_is_the_geometry_of_the_start() {
+    // by hand: the pivot sits at (x_a + offset, height), so the reach of the
+    // attachment point at (x_a, w0) is independent of x_a
+    for name in ["inertial-resistor", "inertia-free-control"] {
+        let m = case(name).unwrap();
+        let mech = &m.mechanism;
+        let r =
+            (mech.pivot_offset.powi(2) + (m.initial.w_attach - mech.pivot_height).powi(2)).sqrt();
+        let by_hand = (mech.l1 + mech.l2 - r).min(r - (mech.l1 - mech.l2).abs());
+        let margin = vamp::sim::initial_reach_margin(&m);
+        assert!(
+            (margin - by_hand).abs() < 1e-12,
+            "{name}: {margin} against {by_hand}"
+        );
+        // the run's least margin is never above its start
+        let run = run(&m);
+        assert!(run.summary.min_reach_margin <= margin + 1e-12);
+        // at or below the hard limit the run refuses to start, naming that margin
+        let l2 = mech.l2 - margin + 0.5 * m.simulation.limit_tolerance;
+        let near = m.with_overrides(&[format!("mechanism.l2={l2:?}")]).unwrap();
+        let at = vamp::sim::initial_reach_margin(&near);
+        assert!(at > 0.0 && at < m.simulation.limit_tolerance, "{at}");
+        let e = simulate(&near)
+            .expect_err("a start at the hard limit")
+            .to_string();
+        assert!(e.contains(&format!("{at:.3e}")), "{e}");
+    }
+    let gear = case("inertia-free-resistor")
+        .unwrap()
+        .with_overrides(&["mechanism.kind=\"gear\""])
+        .unwrap();
+    assert_eq!(vamp::sim::initial_reach_margin(&gear), f64::INFINITY);
+}

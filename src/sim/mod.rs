@@ -12,6 +12,6 @@ pub mod system;
 
 pub use modal::{modal_analysis, ModalReport};
 pub use run::{
-    simulate, simulate_controlled, simulate_with, Cause, Run, RunOptions, SimError, Status,
-    Summary, TimeSeries,
+    initial_reach_margin, simulate, simulate_controlled, simulate_with, Cause, Run, RunOptions,
+    SimError, Status, Summary, TimeSeries,
 };

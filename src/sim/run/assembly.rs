@@ -30,6 +30,20 @@ pub struct Assembly {
     pub reduction: Option<Reduction>,
 }
 
+/// The reach margin of the mechanism in its initial position (the
+/// attachment node at `initial.w_attach`, arm 2 at `mechanism.l2`), m, from
+/// the geometry alone (no beam assembly): negative where the arms cannot
+/// reach that position, infinite for the gear. The run refuses to start at
+/// or below `simulation.limit_tolerance`.
+pub fn initial_reach_margin(model: &Model) -> f64 {
+    let m = &model.mechanism;
+    let h = model.beam.length / model.beam.elements as f64;
+    let x_a = (m.attach_node.max(1) - 1) as f64 * h;
+    let transmission = Transmission::new(m, x_a);
+    let reach = transmission.reach([x_a, model.initial.w_attach]);
+    transmission.margin(reach, m.l2)
+}
+
 /// Build the coupled system and its initial state from a validated model,
 /// on the full finite-element beam.
 pub fn assemble(model: &Model) -> Result<Assembly, SimError> {

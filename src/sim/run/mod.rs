@@ -14,7 +14,9 @@ mod recording;
 mod result;
 mod stepper;
 
-pub use assembly::{assemble, assemble_controlled, assemble_reduced, Assembly, MakeController};
+pub use assembly::{
+    assemble, assemble_controlled, assemble_reduced, initial_reach_margin, Assembly, MakeController,
+};
 pub use result::{Cause, Run, RunOptions, SimError, Status, Summary, TimeSeries};
 pub use stepper::StepControl;
 

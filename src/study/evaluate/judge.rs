@@ -120,7 +120,10 @@ impl Evaluator<'_> {
                     Ok(s) if s.status == Status::Ok => match (score_of(s, obj), broken(s)) {
                         (_, Some(why)) => Some(why),
                         (Some(v), None) => {
-                            vals.push(v);
+                            // the worst corner guards feasibility alone
+                            if m < self.members.len() {
+                                vals.push(v);
+                            }
                             None
                         }
                         (None, None) => Some(format!("{obj} could not be fitted")),
@@ -135,8 +138,17 @@ impl Evaluator<'_> {
                 if let Some(why) = why {
                     failed += 1;
                     if first.is_none() {
-                        let f = self.members[m].amplitude;
-                        first = Some(format!("member {} (amplitude factor {f}) {why}", m + 1));
+                        first = Some(match self.members.get(m) {
+                            Some(mm) => format!(
+                                "member {} (amplitude factor {}) {why}",
+                                m + 1,
+                                mm.amplitude
+                            ),
+                            None => format!(
+                                "the worst corner (amplitude factor {}, each jittered variable at the end of its jitter nearer the hard limit) {why}",
+                                self.corner_amplitude()
+                            ),
+                        });
                     }
                 }
             }
@@ -166,14 +178,15 @@ impl Evaluator<'_> {
                 if spec.robust() == Robust::None {
                     return scores.get(name).copied().flatten();
                 }
-                let mut vals: Vec<f64> = runs[1..]
+                let drawn = &runs[1..=self.members.len()];
+                let mut vals: Vec<f64> = drawn
                     .iter()
                     .filter_map(|r| match r {
                         Ok(s) if s.status == Status::Ok => score_of(s, name),
                         _ => None,
                     })
                     .collect();
-                (vals.len() == runs.len() - 1 && !vals.is_empty())
+                (vals.len() == drawn.len() && !vals.is_empty())
                     .then(|| summarise(&mut vals, spec.robust(), spec.objective.quantile, *sense))
             })
             .collect();

@@ -203,11 +203,10 @@ impl<'a> Evaluator<'a> {
                     perturbed.values[i] = (p.values[i] * (1.0 + m.jitter[i])).clamp(v.min, v.max);
                 }
             }
-            models.push(self.model_with(&perturbed, extra).and_then(|mm| {
-                let w = mm.initial.w_attach * m.amplitude;
-                mm.with_number("initial.w_attach", w)
-                    .map_err(|e| e.to_string())
-            }));
+            models.push(self.member_model(&perturbed, extra, m.amplitude));
+        }
+        if self.corner() {
+            models.push(self.worst_corner(p, extra));
         }
         let opts = RunOptions {
             wall_limit_s: Some(spec.evaluation.wall_limit_s),
@@ -236,6 +235,60 @@ impl<'a> Evaluator<'a> {
             }
         }
         e
+    }
+
+    /// Whether the ensemble ends with the worst corner (see
+    /// [`crate::study::spec::Objective::worst_corner`]).
+    pub(crate) fn corner(&self) -> bool {
+        self.spec.objective.worst_corner && self.spec.robust() != crate::study::spec::Robust::None
+    }
+
+    /// The largest amplitude factor of the ensemble.
+    pub(crate) fn corner_amplitude(&self) -> f64 {
+        self.spec
+            .objective
+            .amplitude_factors
+            .iter()
+            .fold(f64::NEG_INFINITY, |a, &b| a.max(b))
+    }
+
+    /// A member's model: the perturbed design at `amplitude` times the
+    /// initial displacement.
+    fn member_model(&self, p: &Point, extra: &[String], amplitude: f64) -> Result<Model, String> {
+        self.model_with(p, extra).and_then(|mm| {
+            let w = mm.initial.w_attach * amplitude;
+            mm.with_number("initial.w_attach", w)
+                .map_err(|e| e.to_string())
+        })
+    }
+
+    /// The worst corner of a design's perturbations: the largest amplitude
+    /// factor, and each jittered variable at whichever end of its jitter
+    /// leaves the smaller initial reach margin (the other variables at the
+    /// design; a tie keeps the lower end).
+    fn worst_corner(&self, p: &Point, extra: &[String]) -> Result<Model, String> {
+        let j = self.spec.objective.jitter;
+        let amplitude = self.corner_amplitude();
+        let mut corner = p.clone();
+        for (i, v) in self.spec.variables.iter().enumerate() {
+            if p.levels[i] != Level::Number || v.integer || j == 0.0 {
+                continue;
+            }
+            let at = |s: f64| (p.values[i] * (1.0 + s * j)).clamp(v.min, v.max);
+            let margin = |s: f64| {
+                let mut q = p.clone();
+                q.values[i] = at(s);
+                self.member_model(&q, extra, amplitude)
+                    .map_or(f64::NEG_INFINITY, |m| crate::sim::initial_reach_margin(&m))
+            };
+            let s = if margin(-1.0) <= margin(1.0) {
+                -1.0
+            } else {
+                1.0
+            };
+            corner.values[i] = at(s);
+        }
+        self.member_model(&corner, extra, amplitude)
     }
 
     /// Every evaluation so far, in the optimiser's request order.

@@ -76,6 +76,17 @@ pub struct Objective {
     pub jitter: f64,
     /// Ensemble size; default: the number of amplitude factors.
     pub members: Option<usize>,
+    /// One more member, for feasibility alone: the largest amplitude factor
+    /// with each jittered variable at the end of its jitter that brings the
+    /// mechanism nearer the hard limit at the start. It must end `ok` (and
+    /// meet the constraints checked over the ensemble) and leaves the
+    /// robust mean or quantile to the drawn members.
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub worst_corner: bool,
+}
+
+fn is_false(v: &bool) -> bool {
+    !*v
 }
 
 fn default_score() -> String {
@@ -107,6 +118,7 @@ impl Default for Objective {
             amplitude_factors: default_factors(),
             jitter: default_jitter(),
             members: None,
+            worst_corner: false,
         }
     }
 }

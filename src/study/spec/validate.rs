@@ -80,6 +80,13 @@ impl StudySpec {
         if !(o.jitter >= 0.0 && o.jitter < 0.5) {
             return Err(bad("objective.jitter", o.jitter, "must be in [0, 0.5)"));
         }
+        if o.worst_corner && self.robust() == Robust::None {
+            return Err(bad(
+                "objective.worst_corner",
+                true,
+                "needs a robust objective (objective.robust = \"mean\" or \"quantile\")",
+            ));
+        }
         if self.robust() != Robust::None && self.members() < 1 {
             return Err(bad("objective.members", 0, "must be at least 1"));
         }
