@@ -143,7 +143,7 @@ pub fn words(found: &Evaluation, fresh: &FreshEnsemble, score: &str, sense: Sens
             if timed_out {
                 ""
             } else {
-                " Its answer rests on the search's few draws; raise objective.members and rerun."
+                " Its answer rests on the search's few draws; rerun with objective.worst_corner = true where a member fails near the hard limit, or with more objective.members."
             }
         );
     };
