@@ -290,8 +290,8 @@ pub fn minimise(
     }
 }
 
-/// Side of the polish's first simplex in unit coordinates: local, a
-/// tenth of the spread a fresh Nelder-Mead start takes.
+/// Side of the polish's first simplex in unit coordinates: local, a third
+/// of a fresh Nelder-Mead start's 0.15.
 const POLISH_STEP: f64 = 0.05;
 
 /// The share of a swarm's budget that polishes its best point: none where
