@@ -73,20 +73,9 @@ impl Evaluator<'_> {
                 reasons.push(format!("{obj} could not be fitted"));
             }
             for c in &spec.constraints {
-                let v = scores.get(&c.score).copied().flatten();
-                match v {
-                    // a run without a reach limit (the gear) meets a margin constraint trivially
-                    None if c.score == "min_reach_margin" => {}
-                    None => {
-                        violation += 1.0;
-                        reasons.push(format!("{} is undefined", c.score));
-                    }
-                    Some(v) => {
-                        if let Some((short, why)) = c.shortfall(v) {
-                            violation += short;
-                            reasons.push(why);
-                        }
-                    }
+                if let Some((v, why)) = c.breach(scores.get(&c.score).copied().flatten()) {
+                    violation += v;
+                    reasons.push(why);
                 }
             }
         }
@@ -95,13 +84,8 @@ impl Evaluator<'_> {
             spec.constraints
                 .iter()
                 .filter(|c| c.over == Over::Ensemble)
-                .find_map(|c| match score_of(s, &c.score) {
-                    Some(v) => c.shortfall(v).map(|(_, why)| why),
-                    // as on the nominal run: no reach limit meets a margin bound
-                    None if c.score == "min_reach_margin" => None,
-                    None => Some(format!("{} is undefined", c.score)),
-                })
-                .map(|why| format!("breaks its constraint: {why}"))
+                .find_map(|c| c.breach(score_of(s, &c.score)))
+                .map(|(_, why)| format!("breaks its constraint: {why}"))
         };
         // the robust objective over the members
         let robust = if spec.robust() == Robust::None {

@@ -136,9 +136,21 @@ pub struct Constraint {
 }
 
 impl Constraint {
+    /// Where a run's score `v` breaks the constraint: the violation (the
+    /// shortfall relative to the bound's size, or 1 for a score the run
+    /// does not define) and why in words; None where it holds. A run
+    /// without a reach limit (the gear) meets a margin bound trivially.
+    pub fn breach(&self, v: Option<f64>) -> Option<(f64, String)> {
+        match v {
+            Some(v) => self.shortfall(v),
+            None if self.score == "min_reach_margin" => None,
+            None => Some((1.0, format!("{} is undefined", self.score))),
+        }
+    }
+
     /// Where `v` breaks the bound: the shortfall relative to the bound's
     /// size, and the broken bound in words (None where `v` meets it).
-    pub fn shortfall(&self, v: f64) -> Option<(f64, String)> {
+    fn shortfall(&self, v: f64) -> Option<(f64, String)> {
         match (self.min, self.max) {
             (Some(lo), _) if v < lo => Some((
                 (lo - v) / lo.abs().max(1e-12),
