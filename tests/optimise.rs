@@ -757,3 +757,85 @@ fn the_worst_corner_guards_the_start_the_draws_miss() {
     assert!(a.feasible && b.feasible, "{:?} {:?}", a.reason, b.reason);
     assert_eq!(a.robust, b.robust);
 }
+
+/// A study of two jittered variables whose base arm length is `l2`.
+fn footing_study(l2: f64, jitter: f64, corner: bool, r_min: f64) -> String {
+    format!(
+        r#"
+[study]
+name = "footing"
+seed = 3
+budget = 1
+
+[base]
+case = "inertial-resistor"
+set = ["simulation.duration=0.5", "mechanism.l2={l2}"]
+
+[[variable]]
+key = "mechanism.l2"
+min = 0.2
+max = 0.3
+
+[[variable]]
+key = "generator.resistance"
+min = {r_min}
+max = 100.0
+
+[objective]
+robust = "mean"
+amplitude_factors = [1.0]
+members = 2
+jitter = {jitter}
+worst_corner = {corner}
+"#
+    )
+}
+
+#[test]
+fn a_baseline_is_judged_on_the_same_ensemble_as_the_design_it_is() {
+    use vamp::study::space::{Level, Point};
+    use vamp::study::Evaluator;
+    let dir = tmp("footing");
+    let load = |l2: f64, jitter: f64, corner: bool, r_min: f64| {
+        let path = dir.join(format!("{l2}-{jitter}-{corner}-{r_min}.toml"));
+        std::fs::write(&path, footing_study(l2, jitter, corner, r_min)).unwrap();
+        vamp::study::spec::load(&path).unwrap()
+    };
+    // the base itself (every variable left at the base, as a baseline has
+    // it) and the same design with its numbers set
+    let at_base = Point {
+        values: vec![0.0; 2],
+        levels: vec![Level::Inactive; 2],
+    };
+    let judge = |l2: f64, jitter: f64, corner: bool, r_min: f64, p: &Point| {
+        let (spec, base) = load(l2, jitter, corner, r_min);
+        let e = Evaluator::new(&spec, base, None).evaluate_point(0, 0, p);
+        e
+    };
+    let set = Point::numbers(&[0.23, 10.0]);
+    let a = judge(0.23, 0.05, false, 1.0, &at_base);
+    let b = judge(0.23, 0.05, false, 1.0, &set);
+    assert!(a.feasible && b.feasible, "{:?} {:?}", a.reason, b.reason);
+    assert_eq!(a.robust, b.robust);
+    // and the jitter does act on the base's numbers
+    let still = judge(0.23, 0.0, false, 1.0, &at_base);
+    assert!(still.feasible);
+    assert_ne!(a.robust, still.robust);
+    // a base value outside a variable's bounds is jittered too (freely: no
+    // bound describes it), so the base still differs from its unjittered self
+    let outside = judge(0.23, 0.05, false, 20.0, &at_base);
+    let outside_still = judge(0.23, 0.0, false, 20.0, &at_base);
+    assert!(outside.feasible && outside_still.feasible);
+    assert_ne!(outside.robust, outside_still.robust);
+    // the worst corner takes the base's arm to its short end as well: an arm
+    // whose 5 % shorter corner cannot start fails as a baseline as it does
+    // as a design
+    let (_, base) = load(0.23, 0.05, false, 1.0);
+    let tol = base.simulation.limit_tolerance;
+    let outer = base.mechanism.l2 - vamp::sim::initial_reach_margin(&base);
+    let l2 = (outer + 0.5 * tol) / 0.95;
+    let guarded_base = judge(l2, 0.05, true, 1.0, &at_base);
+    let guarded_set = judge(l2, 0.05, true, 1.0, &Point::numbers(&[l2, 10.0]));
+    assert!(!guarded_base.feasible && !guarded_set.feasible);
+    assert_eq!(guarded_base.reason, guarded_set.reason);
+}

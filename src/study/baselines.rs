@@ -286,15 +286,27 @@ pub fn verdict(
                 b.label
             )
         }
-        (Some(opt), _) => format!(
-            "The optimum ({score} = {opt:.6}) beats all {} baselines ({}).",
-            baselines.len(),
-            baselines
-                .iter()
-                .map(|b| b.label.as_str())
-                .collect::<Vec<_>>()
-                .join(", ")
-        ),
+        (Some(opt), _) => {
+            let labels = |keep: &dyn Fn(&Baseline) -> bool| {
+                baselines
+                    .iter()
+                    .filter(|b| keep(b))
+                    .map(|b| b.label.as_str())
+                    .collect::<Vec<_>>()
+            };
+            let infeasible = labels(&|b| b.evaluation.objective.is_none());
+            let mut v = format!(
+                "The optimum ({score} = {opt:.6}) beats all {} baselines ({})",
+                baselines.len(),
+                labels(&|_| true).join(", ")
+            );
+            match infeasible.len() {
+                0 => {}
+                1 => v += &format!("; one is infeasible ({})", infeasible[0]),
+                k => v += &format!("; {k} are infeasible ({})", infeasible.join(", ")),
+            }
+            v + "."
+        }
     }
 }
 
@@ -326,6 +338,19 @@ mod tests {
         let optimum = Evaluation::stub(Some(0.4), None);
         let v = verdict(Some(&optimum), &close, Sense::Maximise, "decay_rate_energy");
         assert!(v.starts_with("WARNING") && v.contains("\"b alone\""), "{v}");
+        // an infeasible baseline is beaten, and named as infeasible
+        let mut failed = baseline("c alone", 0.9);
+        failed.evaluation.objective = None;
+        let v = verdict(
+            Some(&optimum),
+            &[baseline("a alone", 0.3), failed],
+            Sense::Maximise,
+            "decay_rate_energy",
+        );
+        assert_eq!(
+            v,
+            "The optimum (decay_rate_energy = 0.400000) beats all 2 baselines (a alone, c alone); one is infeasible (c alone)."
+        );
         // of equals, the first
         let equal = [baseline("a alone", 0.5), baseline("b alone", 0.5)];
         assert_eq!(strongest(&equal, Sense::Maximise).unwrap().label, "a alone");

@@ -310,6 +310,51 @@ impl Space {
         out
     }
 
+    /// The design `p` with every numeric variable it leaves at the base
+    /// (a baseline's `Level::Inactive` entries whose `when` holds) made
+    /// explicit at the base's value: the same design, spelt so that a robust
+    /// ensemble jitters those numbers like any design's. A design whose
+    /// numbers are all set is returned as it is.
+    pub fn explicit_numbers(&self, base: &Model, p: &Point) -> Point {
+        let vars = &self.variables;
+        let number = |key: &str| {
+            base_value(base, key)
+                .and_then(|b| b.as_float().or_else(|| b.as_integer().map(|x| x as f64)))
+        };
+        let range = |v: &Variable| (0..v.options().len()).find(|&k| v.is_range(k));
+        // the choices in effect decide which variables count
+        let combo: Combination = vars
+            .iter()
+            .zip(&p.levels)
+            .map(|(v, level)| match level {
+                _ if !v.is_categorical() => None,
+                Level::Choice(k) => Some(*k),
+                Level::Number => range(v),
+                Level::Inactive => {
+                    let b = base_value(base, &v.key).map(|b| value_text(&b));
+                    (0..v.options().len())
+                        .find(|&k| !v.is_range(k) && Some(value_text(&v.options()[k])) == b)
+                        .or_else(|| number(&v.key).and(range(v)))
+                }
+            })
+            .collect();
+        let mut out = p.clone();
+        for (i, v) in vars.iter().enumerate() {
+            let numeric = match combo[i] {
+                None => !v.is_categorical(),
+                Some(k) => v.is_range(k),
+            };
+            if p.levels[i] != Level::Inactive || !numeric || !self.active(i, &combo) {
+                continue;
+            }
+            if let Some(x) = number(&v.key) {
+                out.values[i] = x;
+                out.levels[i] = Level::Number;
+            }
+        }
+        out
+    }
+
     /// The numeric variables searched under `combo`, in study order.
     pub fn numeric_dims(&self, combo: &Combination) -> Vec<usize> {
         (0..self.variables.len())

@@ -179,10 +179,20 @@ pub fn readme(v: &OptimiseView<'_>) -> String {
     let _ = writeln!(
         s,
         "\nA baseline's value is `n/a` where it is infeasible (a failed run or a violated constraint; \
-         see `best.json` for the reason). \"Alone\" rows tune one variable over its range with the \
+         the reason is below and in `best.json`). \"Alone\" rows tune one variable over its range with the \
          others at the base ({} evaluations each: a grid of 7, then a golden section).\n",
         crate::study::baselines::ALONE_BUDGET
     );
+    for bl in v
+        .baselines
+        .iter()
+        .filter(|b| b.evaluation.objective.is_none())
+    {
+        let _ = writeln!(s, "- {}: {}", bl.label, bl.evaluation.why_not());
+    }
+    if v.baselines.iter().any(|b| b.evaluation.objective.is_none()) {
+        s.push('\n');
+    }
     if let Some(c) = &v.combinations {
         let _ = writeln!(
             s,

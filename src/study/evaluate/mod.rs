@@ -194,19 +194,21 @@ impl<'a> Evaluator<'a> {
         let spec = self.spec;
         let start = Instant::now();
         // the nominal design and its perturbed members, in parallel; only
-        // real-valued numbers are jittered (not choices, not integers)
+        // real-valued numbers are jittered (not choices, not integers), the
+        // ones a baseline leaves at the base as well as the ones it sets
         let mut models = vec![Ok(model.clone())];
+        let q = self.space.explicit_numbers(&self.base, p);
         for m in &self.members {
-            let mut perturbed = p.clone();
+            let mut perturbed = q.clone();
             for (i, v) in spec.variables.iter().enumerate() {
-                if p.levels[i] == Level::Number && !v.integer {
-                    perturbed.values[i] = (p.values[i] * (1.0 + m.jitter[i])).clamp(v.min, v.max);
+                if q.levels[i] == Level::Number && !v.integer {
+                    perturbed.values[i] = jittered(v, q.values[i], m.jitter[i]);
                 }
             }
             models.push(self.member_model(&perturbed, extra, m.amplitude));
         }
         if self.corner() {
-            models.push(self.worst_corner(p, extra));
+            models.push(self.worst_corner(&q, extra));
         }
         let opts = RunOptions {
             wall_limit_s: Some(spec.evaluation.wall_limit_s),
@@ -262,7 +264,8 @@ impl<'a> Evaluator<'a> {
         })
     }
 
-    /// The worst corner of a design's perturbations: the largest amplitude
+    /// The worst corner of a design's perturbations (`p` with its numbers
+    /// explicit, see [`Space::explicit_numbers`]): the largest amplitude
     /// factor, and each jittered variable at whichever end of its jitter
     /// leaves the smaller initial reach margin (the other variables at the
     /// design; a tie keeps the lower end).
@@ -274,7 +277,7 @@ impl<'a> Evaluator<'a> {
             if p.levels[i] != Level::Number || v.integer || j == 0.0 {
                 continue;
             }
-            let at = |s: f64| (p.values[i] * (1.0 + s * j)).clamp(v.min, v.max);
+            let at = |s: f64| jittered(v, p.values[i], s * j);
             let margin = |s: f64| {
                 let mut q = p.clone();
                 q.values[i] = at(s);
@@ -294,5 +297,15 @@ impl<'a> Evaluator<'a> {
     /// Every evaluation so far, in the optimiser's request order.
     pub fn records(&self) -> Vec<Record> {
         self.memo.records()
+    }
+}
+
+/// `x` jittered by the relative `j`, kept inside the variable's bounds
+/// (a base value outside them, which no bound describes, is jittered freely).
+fn jittered(v: &crate::study::spec::Variable, x: f64, j: f64) -> f64 {
+    if (v.min..=v.max).contains(&x) {
+        (x * (1.0 + j)).clamp(v.min, v.max)
+    } else {
+        x * (1.0 + j)
     }
 }
