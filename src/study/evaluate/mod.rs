@@ -202,13 +202,14 @@ impl<'a> Evaluator<'a> {
             let mut perturbed = q.clone();
             for (i, v) in spec.variables.iter().enumerate() {
                 if q.levels[i] == Level::Number && !v.integer {
-                    perturbed.values[i] = jittered(v, q.values[i], m.jitter[i]);
+                    let at_base = p.levels[i] != Level::Number;
+                    perturbed.values[i] = jittered(v, q.values[i], m.jitter[i], at_base);
                 }
             }
             models.push(self.member_model(&perturbed, extra, m.amplitude));
         }
         if self.corner() {
-            models.push(self.worst_corner(&q, extra));
+            models.push(self.worst_corner(p, extra));
         }
         let opts = RunOptions {
             wall_limit_s: Some(spec.evaluation.wall_limit_s),
@@ -264,20 +265,22 @@ impl<'a> Evaluator<'a> {
         })
     }
 
-    /// The worst corner of a design's perturbations (`p` with its numbers
+    /// The worst corner of a design's perturbations (its numbers made
     /// explicit, see [`Space::explicit_numbers`]): the largest amplitude
     /// factor, and each jittered variable at whichever end of its jitter
     /// leaves the smaller initial reach margin (the other variables at the
     /// design; a tie keeps the lower end).
-    fn worst_corner(&self, p: &Point, extra: &[String]) -> Result<Model, String> {
+    fn worst_corner(&self, design: &Point, extra: &[String]) -> Result<Model, String> {
         let j = self.spec.objective.jitter;
         let amplitude = self.corner_amplitude();
+        let p = &self.space.explicit_numbers(&self.base, design);
         let mut corner = p.clone();
         for (i, v) in self.spec.variables.iter().enumerate() {
             if p.levels[i] != Level::Number || v.integer || j == 0.0 {
                 continue;
             }
-            let at = |s: f64| jittered(v, p.values[i], s * j);
+            let at_base = design.levels[i] != Level::Number;
+            let at = |s: f64| jittered(v, p.values[i], s * j, at_base);
             let margin = |s: f64| {
                 let mut q = p.clone();
                 q.values[i] = at(s);
@@ -300,12 +303,13 @@ impl<'a> Evaluator<'a> {
     }
 }
 
-/// `x` jittered by the relative `j`, kept inside the variable's bounds
-/// (a base value outside them, which no bound describes, is jittered freely).
-fn jittered(v: &crate::study::spec::Variable, x: f64, j: f64) -> f64 {
-    if (v.min..=v.max).contains(&x) {
-        (x * (1.0 + j)).clamp(v.min, v.max)
-    } else {
+/// `x` jittered by the relative `j`, kept inside the variable's bounds; a
+/// base value (`at_base`) outside them, which no bound describes, is
+/// jittered freely.
+fn jittered(v: &crate::study::spec::Variable, x: f64, j: f64, at_base: bool) -> f64 {
+    if at_base && !(v.min..=v.max).contains(&x) {
         x * (1.0 + j)
+    } else {
+        (x * (1.0 + j)).clamp(v.min, v.max)
     }
 }
