@@ -803,3 +803,74 @@ particles = 4
         }
     }
 }
+
+#[test]
+fn a_robust_front_covers_its_baselines_too() {
+    // a baseline's ensemble jitters its numbers at the base like a design's,
+    // so the seed it becomes scores what the baseline scores
+    let dir = tmp("robust-front");
+    let study = write(
+        &dir,
+        "front.toml",
+        r#"
+[study]
+name = "robust-front"
+seed = 4
+budget = 16
+
+[base]
+case = "inertial-resistor"
+set = ["simulation.duration=2"]
+
+[[variable]]
+key = "generator.resistance"
+min = 0.1
+max = 50.0
+log = true
+
+[[variable]]
+key = "mechanism.l2"
+min = 0.2205
+max = 0.2320
+
+[objective]
+scores = ["decay_rate_energy", "peak_current_a"]
+senses = ["maximise", "minimise"]
+robust = "mean"
+amplitude_factors = [0.9, 1.1]
+jitter = 0.02
+
+[optimiser]
+population = 8
+"#,
+    );
+    let out = dir.join("out");
+    run_into(&["optimise", study.to_str().unwrap()], &out, "2", false);
+    let read = |f: &str| std::fs::read_to_string(out.join(f)).unwrap();
+    let j: serde_json::Value = serde_json::from_str(&read("pareto.json")).unwrap();
+    let rows: Vec<(f64, f64)> = read("pareto.csv")
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            (f[2].parse().unwrap(), f[3].parse().unwrap())
+        })
+        .collect();
+    let feasible: Vec<(f64, f64)> = j["baselines"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|b| b["in_box"] == true && b["evaluation"]["feasible"] == true)
+        .map(|b| {
+            let o = &b["evaluation"]["objectives"];
+            (o[0].as_f64().unwrap(), o[1].as_f64().unwrap())
+        })
+        .collect();
+    assert!(feasible.len() >= 3, "{:?}", j["baselines"]);
+    for b in &feasible {
+        assert!(
+            rows.iter().any(|r| r.0 >= b.0 && r.1 <= b.1),
+            "baseline {b:?} beats the front {rows:?}"
+        );
+    }
+}

@@ -821,12 +821,12 @@ fn a_baseline_is_judged_on_the_same_ensemble_as_the_design_it_is() {
     let still = judge(0.23, 0.0, false, 1.0, &at_base);
     assert!(still.feasible);
     assert_ne!(a.robust, still.robust);
-    // a base value outside a variable's bounds is jittered too (freely: no
-    // bound describes it), so the base still differs from its unjittered self
+    // a base value outside a variable's bounds (10 ohm below [20, 100]) is
+    // jittered too, freely, as no bound describes it: neither left at the
+    // base nor clamped to 20 ohm, it gives the runs of the base inside them
     let outside = judge(0.23, 0.05, false, 20.0, &at_base);
-    let outside_still = judge(0.23, 0.0, false, 20.0, &at_base);
-    assert!(outside.feasible && outside_still.feasible);
-    assert_ne!(outside.robust, outside_still.robust);
+    assert!(outside.feasible, "{:?}", outside.reason);
+    assert_eq!(outside.robust, a.robust);
     // the worst corner takes the base's arm to its short end as well: an arm
     // whose 5 % shorter corner cannot start fails as a baseline as it does
     // as a design
