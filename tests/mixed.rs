@@ -562,38 +562,7 @@ fn bad_mixed_variables_get_clear_errors() {
 #[test]
 fn a_front_study_is_deterministic_and_resumes() {
     let dir = tmp("front");
-    let study = write(
-        &dir,
-        "front.toml",
-        r#"
-[study]
-name = "front"
-seed = 4
-budget = 24
-
-[base]
-case = "inertial-resistor"
-set = ["simulation.duration=2"]
-
-[[variable]]
-key = "generator.resistance"
-min = 0.1
-max = 50.0
-log = true
-
-[[variable]]
-key = "mechanism.l2"
-min = 0.2205
-max = 0.2320
-
-[objective]
-scores = ["decay_rate_energy", "peak_current_a"]
-senses = ["maximise", "minimise"]
-
-[optimiser]
-population = 8
-"#,
-    );
+    let study = write(&dir, "front.toml", &front_study("front", 24, ""));
     let run = |out: &Path, threads: &str, resume: bool| {
         run_into(&["optimise", study.to_str().unwrap()], out, threads, resume);
     };
@@ -609,34 +578,12 @@ population = 8
     let j: serde_json::Value = serde_json::from_str(&read(&a, "pareto.json")).unwrap();
     assert!(j["hypervolume"].as_f64().unwrap() > 0.0);
     assert_eq!(j["hypervolume_reference"].as_array().unwrap().len(), 2);
-    // every row of the front is non-dominated among the front
-    let rows: Vec<(f64, f64)> = read(&a, "pareto.csv")
-        .lines()
-        .skip(1)
-        .map(|l| {
-            let f: Vec<&str> = l.split(',').collect();
-            (f[2].parse().unwrap(), f[3].parse().unwrap())
-        })
-        .collect();
     // the feasible baselines in the box seeded the search, and the front
     // matches or dominates each of them
-    let baselines = j["baselines"].as_array().unwrap();
-    let feasible: Vec<(f64, f64)> = baselines
-        .iter()
-        .filter(|b| b["in_box"] == true && b["evaluation"]["feasible"] == true)
-        .map(|b| {
-            let o = &b["evaluation"]["objectives"];
-            (o[0].as_f64().unwrap(), o[1].as_f64().unwrap())
-        })
-        .collect();
-    assert!(feasible.len() >= 3, "{baselines:?}");
-    assert_eq!(j["seeded_baselines"].as_u64(), Some(feasible.len() as u64));
-    for b in &feasible {
-        assert!(
-            rows.iter().any(|r| r.0 >= b.0 && r.1 <= b.1),
-            "baseline {b:?} beats the front {rows:?}"
-        );
-    }
+    let seeded = covered_baselines(&a);
+    assert_eq!(j["seeded_baselines"].as_u64(), Some(seeded as u64));
+    // every row of the front is non-dominated among the front
+    let rows = front_rows(&a);
     for (i, p) in rows.iter().enumerate() {
         for (j, q) in rows.iter().enumerate() {
             if i != j {
@@ -804,19 +751,15 @@ particles = 4
     }
 }
 
-#[test]
-fn a_robust_front_covers_its_baselines_too() {
-    // a baseline's ensemble jitters its numbers at the base like a design's,
-    // so the seed it becomes scores what the baseline scores
-    let dir = tmp("robust-front");
-    let study = write(
-        &dir,
-        "front.toml",
+/// The two-variable front study of the inertial dyad, with `objective`
+/// lines added to its objective.
+fn front_study(name: &str, budget: usize, objective: &str) -> String {
+    format!(
         r#"
 [study]
-name = "robust-front"
+name = "{name}"
 seed = 4
-budget = 16
+budget = {budget}
 
 [base]
 case = "inertial-resistor"
@@ -836,26 +779,33 @@ max = 0.2320
 [objective]
 scores = ["decay_rate_energy", "peak_current_a"]
 senses = ["maximise", "minimise"]
-robust = "mean"
-amplitude_factors = [0.9, 1.1]
-jitter = 0.02
+{objective}
 
 [optimiser]
 population = 8
-"#,
-    );
-    let out = dir.join("out");
-    run_into(&["optimise", study.to_str().unwrap()], &out, "2", false);
-    let read = |f: &str| std::fs::read_to_string(out.join(f)).unwrap();
-    let j: serde_json::Value = serde_json::from_str(&read("pareto.json")).unwrap();
-    let rows: Vec<(f64, f64)> = read("pareto.csv")
+"#
+    )
+}
+
+/// A front's rows: (decay_rate_energy, peak_current_a).
+fn front_rows(out: &Path) -> Vec<(f64, f64)> {
+    std::fs::read_to_string(out.join("pareto.csv"))
+        .unwrap()
         .lines()
         .skip(1)
         .map(|l| {
             let f: Vec<&str> = l.split(',').collect();
             (f[2].parse().unwrap(), f[3].parse().unwrap())
         })
-        .collect();
+        .collect()
+}
+
+/// Assert that the front in `out` matches or dominates each feasible
+/// baseline in the box (at least three); returns how many there are.
+fn covered_baselines(out: &Path) -> usize {
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("pareto.json")).unwrap()).unwrap();
+    let rows = front_rows(out);
     let feasible: Vec<(f64, f64)> = j["baselines"]
         .as_array()
         .unwrap()
@@ -873,4 +823,17 @@ population = 8
             "baseline {b:?} beats the front {rows:?}"
         );
     }
+    feasible.len()
+}
+
+#[test]
+fn a_robust_front_covers_its_baselines_too() {
+    // a baseline's ensemble jitters its numbers at the base like a design's,
+    // so the seed it becomes scores what the baseline scores
+    let dir = tmp("robust-front");
+    let robust = "robust = \"mean\"\namplitude_factors = [0.9, 1.1]\njitter = 0.02";
+    let study = write(&dir, "front.toml", &front_study("robust-front", 16, robust));
+    let out = dir.join("out");
+    run_into(&["optimise", study.to_str().unwrap()], &out, "2", false);
+    covered_baselines(&out);
 }
