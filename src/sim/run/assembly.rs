@@ -128,8 +128,8 @@ fn assemble_as(
     let placement = transmission.place([x_a, w0], m.l2).map_err(|_| {
         let r = transmission.reach([x_a, w0]);
         SimError::Setup(format!(
-            "the arms cannot reach the initial position: |P - O| = {r:.6} m at initial.w_attach = {w0} m, \
-             but mechanism.l1 = {} m and mechanism.l2 = {} m reach only [{:.6}, {:.6}] m",
+            "the arms cannot reach the initial position: |P - O| = {r:.6} m at initial.w_attach = {w0:.6} m, \
+             but mechanism.l1 = {:.6} m and mechanism.l2 = {:.6} m reach only [{:.6}, {:.6}] m",
             m.l1,
             m.l2,
             (m.l1 - m.l2).abs(),
