@@ -258,6 +258,13 @@ pub fn strongest(baselines: &[Baseline], sense: Sense) -> Option<&Baseline> {
         )
 }
 
+/// The baselines without an objective: a failed run or a broken constraint.
+pub fn infeasible(baselines: &[Baseline]) -> impl Iterator<Item = &Baseline> {
+    baselines
+        .iter()
+        .filter(|b| b.evaluation.objective.is_none())
+}
+
 /// The first line of a report: whether a baseline beats the optimum, and why.
 pub fn verdict(
     best: Option<&Evaluation>,
@@ -287,23 +294,17 @@ pub fn verdict(
             )
         }
         (Some(opt), _) => {
-            let labels = |keep: &dyn Fn(&Baseline) -> bool| {
-                baselines
-                    .iter()
-                    .filter(|b| keep(b))
-                    .map(|b| b.label.as_str())
-                    .collect::<Vec<_>>()
-            };
-            let infeasible = labels(&|b| b.evaluation.objective.is_none());
+            let all: Vec<&str> = baselines.iter().map(|b| b.label.as_str()).collect();
+            let failed: Vec<&str> = infeasible(baselines).map(|b| b.label.as_str()).collect();
             let mut v = format!(
                 "The optimum ({score} = {opt:.6}) beats all {} baselines ({})",
                 baselines.len(),
-                labels(&|_| true).join(", ")
+                all.join(", ")
             );
-            match infeasible.len() {
+            match failed.len() {
                 0 => {}
-                1 => v += &format!("; one is infeasible ({})", infeasible[0]),
-                k => v += &format!("; {k} are infeasible ({})", infeasible.join(", ")),
+                1 => v += &format!("; one is infeasible ({})", failed[0]),
+                k => v += &format!("; {k} are infeasible ({})", failed.join(", ")),
             }
             v + "."
         }

@@ -19,7 +19,7 @@
 use super::evaluate::Evaluator;
 use super::optimise::minimise;
 use super::problem::Problem;
-use super::space::{base_value, value_text, Combination, Level, Point, Space};
+use super::space::{Combination, Level, Point, Space};
 use super::spec::{Method, Optimiser};
 use crate::config::Model;
 use serde::Serialize;
@@ -121,20 +121,18 @@ pub fn relaxed_point(space: &Space, unit: &[f64]) -> Point {
 /// choices, or a number on a categorical variable's `range` choice.
 pub fn relaxed_unit(space: &Space, base: &Model, p: &Point) -> Option<(Vec<f64>, Point)> {
     let vars = &space.variables;
-    let n = vars.len();
-    // the choices first: they decide which variables are active
-    let mut combo: Combination = vec![None; n];
-    for (i, v) in vars.iter().enumerate() {
-        combo[i] = match p.levels[i] {
-            _ if !v.is_categorical() => None,
-            Level::Choice(k) => Some(k),
-            Level::Number => return None,
-            Level::Inactive => base_value(base, &v.key).and_then(|b| {
-                (0..v.options().len())
-                    .find(|&k| !v.is_range(k) && value_text(&v.options()[k]) == value_text(&b))
-            }),
-        };
+    // a number on a categorical variable's range would share its coordinate
+    // with the choice
+    if vars
+        .iter()
+        .zip(&p.levels)
+        .any(|(v, l)| v.is_categorical() && *l == Level::Number)
+    {
+        return None;
     }
+    let combo = space.choices_in_effect(base, p);
+    let numbers = space.explicit_numbers(base, p);
+    let n = vars.len();
     let mut unit = vec![0.5; n];
     let mut explicit = Point {
         values: vec![0.0; n],
@@ -142,23 +140,15 @@ pub fn relaxed_unit(space: &Space, base: &Model, p: &Point) -> Option<(Vec<f64>,
     };
     for (i, v) in vars.iter().enumerate() {
         if !space.active(i, &combo) {
-            combo[i] = None;
             continue;
         }
         if v.is_categorical() {
-            let k = combo[i]?;
+            let k = combo[i].filter(|&k| !v.is_range(k))?;
             unit[i] = (k as f64 + 0.5) / v.options().len() as f64;
             explicit.levels[i] = Level::Choice(k);
             continue;
         }
-        let x = match p.levels[i] {
-            Level::Number => p.values[i],
-            Level::Inactive => {
-                let b = base_value(base, &v.key)?;
-                b.as_float().or_else(|| b.as_integer().map(|x| x as f64))?
-            }
-            Level::Choice(_) => return None,
-        };
+        let x = (numbers.levels[i] == Level::Number).then(|| numbers.values[i])?;
         if !(x >= v.min && x <= v.max) {
             return None;
         }

@@ -310,20 +310,13 @@ impl Space {
         out
     }
 
-    /// The design `p` with every numeric variable it leaves at the base
-    /// (a baseline's `Level::Inactive` entries whose `when` holds) made
-    /// explicit at the base's value: the same design, spelt so that a robust
-    /// ensemble jitters those numbers like any design's. A design whose
-    /// numbers are all set is returned as it is.
-    pub fn explicit_numbers(&self, base: &Model, p: &Point) -> Point {
-        let vars = &self.variables;
-        let number = |key: &str| {
-            base_value(base, key)
-                .and_then(|b| b.as_float().or_else(|| b.as_integer().map(|x| x as f64)))
-        };
+    /// The choices in effect in the design `p`: its own, and for each
+    /// categorical variable it leaves at the base (a baseline's
+    /// `Level::Inactive` entries) the base's option, or the numeric range
+    /// where the base holds a number; a number of `p`'s stands on the range.
+    pub fn choices_in_effect(&self, base: &Model, p: &Point) -> Combination {
         let range = |v: &Variable| (0..v.options().len()).find(|&k| v.is_range(k));
-        // the choices in effect decide which variables count
-        let combo: Combination = vars
+        self.variables
             .iter()
             .zip(&p.levels)
             .map(|(v, level)| match level {
@@ -334,12 +327,21 @@ impl Space {
                     let b = base_value(base, &v.key).map(|b| value_text(&b));
                     (0..v.options().len())
                         .find(|&k| !v.is_range(k) && Some(value_text(&v.options()[k])) == b)
-                        .or_else(|| number(&v.key).and(range(v)))
+                        .or_else(|| base.number(&v.key).and(range(v)))
                 }
             })
-            .collect();
+            .collect()
+    }
+
+    /// The design `p` with every numeric variable it leaves at the base
+    /// (a baseline's `Level::Inactive` entries whose `when` holds) made
+    /// explicit at the base's value: the same design, spelt so that a robust
+    /// ensemble jitters those numbers like any design's. A design whose
+    /// numbers are all set is returned as it is.
+    pub fn explicit_numbers(&self, base: &Model, p: &Point) -> Point {
+        let combo = self.choices_in_effect(base, p);
         let mut out = p.clone();
-        for (i, v) in vars.iter().enumerate() {
+        for (i, v) in self.variables.iter().enumerate() {
             let numeric = match combo[i] {
                 None => !v.is_categorical(),
                 Some(k) => v.is_range(k),
@@ -347,7 +349,7 @@ impl Space {
             if p.levels[i] != Level::Inactive || !numeric || !self.active(i, &combo) {
                 continue;
             }
-            if let Some(x) = number(&v.key) {
+            if let Some(x) = base.number(&v.key) {
                 out.values[i] = x;
                 out.levels[i] = Level::Number;
             }

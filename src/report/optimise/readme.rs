@@ -183,14 +183,12 @@ pub fn readme(v: &OptimiseView<'_>) -> String {
          others at the base ({} evaluations each: a grid of 7, then a golden section).\n",
         crate::study::baselines::ALONE_BUDGET
     );
-    for bl in v
-        .baselines
-        .iter()
-        .filter(|b| b.evaluation.objective.is_none())
-    {
+    let mut failed = crate::study::baselines::infeasible(v.baselines).peekable();
+    let any_failed = failed.peek().is_some();
+    for bl in failed {
         let _ = writeln!(s, "- {}: {}", bl.label, bl.evaluation.why_not());
     }
-    if v.baselines.iter().any(|b| b.evaluation.objective.is_none()) {
+    if any_failed {
         s.push('\n');
     }
     if let Some(c) = &v.combinations {

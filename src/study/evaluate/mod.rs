@@ -209,7 +209,7 @@ impl<'a> Evaluator<'a> {
             models.push(self.member_model(&perturbed, extra, m.amplitude));
         }
         if self.corner() {
-            models.push(self.worst_corner(p, extra));
+            models.push(self.worst_corner(p, &q, extra));
         }
         let opts = RunOptions {
             wall_limit_s: Some(spec.evaluation.wall_limit_s),
@@ -265,15 +265,14 @@ impl<'a> Evaluator<'a> {
         })
     }
 
-    /// The worst corner of a design's perturbations (its numbers made
-    /// explicit, see [`Space::explicit_numbers`]): the largest amplitude
-    /// factor, and each jittered variable at whichever end of its jitter
-    /// leaves the smaller initial reach margin (the other variables at the
-    /// design; a tie keeps the lower end).
-    fn worst_corner(&self, design: &Point, extra: &[String]) -> Result<Model, String> {
+    /// The worst corner of a design's perturbations (`p`, the design with
+    /// its numbers made explicit, see [`Space::explicit_numbers`]): the
+    /// largest amplitude factor, and each jittered variable at whichever end
+    /// of its jitter leaves the smaller initial reach margin (the other
+    /// variables at the design; a tie keeps the lower end).
+    fn worst_corner(&self, design: &Point, p: &Point, extra: &[String]) -> Result<Model, String> {
         let j = self.spec.objective.jitter;
         let amplitude = self.corner_amplitude();
-        let p = &self.space.explicit_numbers(&self.base, design);
         let mut corner = p.clone();
         for (i, v) in self.spec.variables.iter().enumerate() {
             if p.levels[i] != Level::Number || v.integer || j == 0.0 {
