@@ -168,6 +168,17 @@ fn write_study(dir: &Path, text: &str) -> PathBuf {
     p
 }
 
+/// The study `text`, written to `dir/NAME.toml` and loaded with its base.
+fn load_study(
+    dir: &Path,
+    name: &str,
+    text: &str,
+) -> (vamp::study::spec::StudySpec, vamp::config::Model) {
+    let path = dir.join(format!("{name}.toml"));
+    std::fs::write(&path, text).unwrap();
+    vamp::study::spec::load(&path).unwrap()
+}
+
 /// `vamp optimise STUDY --out OUT --quiet`, then `more`: exit code, stdout, stderr.
 fn optimise(study: &Path, out: &Path, more: &[&str]) -> (i32, String, String) {
     let mut args = vec![
@@ -661,9 +672,7 @@ fn a_constraint_over_the_ensemble_holds_on_every_member() {
     assert!(larger > 1.05 * nominal, "{nominal} A, {larger} A");
     let max_a = 0.5 * (nominal + larger);
     let judge = |over: &str| {
-        let path = dir.join(format!("{over}.toml"));
-        std::fs::write(&path, rating_study(max_a, over)).unwrap();
-        let (spec, base) = vamp::study::spec::load(&path).unwrap();
+        let (spec, base) = load_study(&dir, over, &rating_study(max_a, over));
         let r = base.external_resistance().unwrap();
         let e =
             Evaluator::new(&spec, base.clone(), None).evaluate_point(0, 0, &Point::numbers(&[r]));
@@ -717,9 +726,11 @@ fn the_worst_corner_guards_the_start_the_draws_miss() {
     use vamp::study::Evaluator;
     let dir = tmp("corner");
     let load = |seed: u64, corner: bool| {
-        let path = dir.join(format!("{seed}-{corner}.toml"));
-        std::fs::write(&path, corner_study(seed, corner)).unwrap();
-        vamp::study::spec::load(&path).unwrap()
+        load_study(
+            &dir,
+            &format!("{seed}-{corner}"),
+            &corner_study(seed, corner),
+        )
     };
     // a seed whose two draws shorten the arm by less than 2 %
     let seed = (1..200)
@@ -797,9 +808,8 @@ fn a_baseline_is_judged_on_the_same_ensemble_as_the_design_it_is() {
     use vamp::study::Evaluator;
     let dir = tmp("footing");
     let load = |l2: f64, jitter: f64, corner: bool, r_min: f64| {
-        let path = dir.join(format!("{l2}-{jitter}-{corner}-{r_min}.toml"));
-        std::fs::write(&path, footing_study(l2, jitter, corner, r_min)).unwrap();
-        vamp::study::spec::load(&path).unwrap()
+        let name = format!("{l2}-{jitter}-{corner}-{r_min}");
+        load_study(&dir, &name, &footing_study(l2, jitter, corner, r_min))
     };
     // the base itself (every variable left at the base, as a baseline has
     // it) and the same design with its numbers set
