@@ -769,6 +769,89 @@ fn the_worst_corner_guards_the_start_the_draws_miss() {
     assert_eq!(a.robust, b.robust);
 }
 
+/// A study of the arm length and the resistance, jittered by `jitter`
+/// unless a variable gives its own: `arm` is the arm's `[[variable]]` extra
+/// lines.
+fn own_jitter_study(arm: &str, robust: &str) -> String {
+    format!(
+        r#"
+[study]
+name = "own-jitter"
+seed = 5
+budget = 1
+
+[base]
+case = "inertial-resistor"
+set = ["simulation.duration=0.5"]
+
+[[variable]]
+key = "mechanism.l2"
+min = 0.2
+max = 0.3
+{arm}
+
+[[variable]]
+key = "generator.resistance"
+min = 1.0
+max = 100.0
+
+[objective]
+robust = "{robust}"
+amplitude_factors = [1.0]
+members = 8
+jitter = 0.05
+worst_corner = {corner}
+"#,
+        corner = robust != "none"
+    )
+}
+
+#[test]
+fn a_variable_s_own_jitter_replaces_the_objective_s() {
+    use vamp::study::space::Point;
+    use vamp::study::Evaluator;
+    let dir = tmp("own-jitter");
+    let (spec, base) = load_study(&dir, "own", &own_jitter_study("jitter = 0.001", "mean"));
+    let ev = Evaluator::new(&spec, base.clone(), None);
+    // the arm's draws stay inside its own +-0.1 %, the resistance's use the
+    // objective's +-5 %
+    assert!(ev.members.iter().all(|m| m.jitter[0].abs() <= 0.001));
+    assert!(ev.members.iter().any(|m| m.jitter[0].abs() > 0.0005));
+    assert!(ev.members.iter().any(|m| m.jitter[1].abs() > 0.001));
+    // an arm whose 5 % shorter corner starts half-way into the hard limit:
+    // the worst corner moves it by its own 0.1 %, and it starts
+    let tol = base.simulation.limit_tolerance;
+    let outer = base.mechanism.l2 - vamp::sim::initial_reach_margin(&base);
+    let design = Point::numbers(&[(outer + 0.5 * tol) / 0.95, 10.0]);
+    let own = ev.evaluate_point(0, 0, &design);
+    assert!(own.feasible, "{:?}", own.reason);
+    let (spec, base) = load_study(&dir, "shared", &own_jitter_study("", "mean"));
+    let shared = Evaluator::new(&spec, base, None).evaluate_point(0, 0, &design);
+    assert!(!shared.feasible);
+    assert!(
+        shared.reason.unwrap_or_default().contains("cannot start"),
+        "the objective's 5 % corner cannot start"
+    );
+    // where the jitter cannot apply, the error names the key and says why
+    for (arm, robust, words) in [
+        ("jitter = 0.5", "mean", "must be in [0, 0.5)"),
+        ("jitter = 0.001", "none", "there is none"),
+        (
+            "integer = true\njitter = 0.001",
+            "mean",
+            "only real numbers",
+        ),
+    ] {
+        let path = dir.join("bad.toml");
+        std::fs::write(&path, own_jitter_study(arm, robust)).unwrap();
+        let err = format!("{:#}", vamp::study::spec::load(&path).unwrap_err());
+        assert!(
+            err.contains("variable[0] (mechanism.l2).jitter") && err.contains(words),
+            "{err}"
+        );
+    }
+}
+
 /// A study of two jittered variables whose base arm length is `l2`.
 fn footing_study(l2: f64, jitter: f64, corner: bool, r_min: f64) -> String {
     format!(

@@ -75,14 +75,12 @@ impl<'a> Evaluator<'a> {
         let n = spec.members();
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(spec.study.seed ^ 0x9e37_79b9_7f4a_7c15);
         let factors = &spec.objective.amplitude_factors;
-        let j = spec.objective.jitter;
         let members: Vec<Member> = (0..n)
             .map(|m| Member {
                 amplitude: factors[m % factors.len()],
-                jitter: spec
-                    .variables
-                    .iter()
-                    .map(|_| {
+                jitter: (0..spec.variables.len())
+                    .map(|i| {
+                        let j = spec.jitter_of(i);
                         if j > 0.0 {
                             rng.random_range(-j..=j)
                         } else {
@@ -271,10 +269,10 @@ impl<'a> Evaluator<'a> {
     /// of its jitter leaves the smaller initial reach margin (the other
     /// variables at the design; a tie keeps the lower end).
     fn worst_corner(&self, design: &Point, p: &Point, extra: &[String]) -> Result<Model, String> {
-        let j = self.spec.objective.jitter;
         let amplitude = self.corner_amplitude();
         let mut corner = p.clone();
         for (i, v) in self.spec.variables.iter().enumerate() {
+            let j = self.spec.jitter_of(i);
             if p.levels[i] != Level::Number || v.integer || j == 0.0 {
                 continue;
             }

@@ -169,6 +169,12 @@ impl StudySpec {
             })
     }
 
+    /// The relative jitter of variable `i` in the robust ensemble: its own
+    /// `jitter`, or else `objective.jitter`.
+    pub fn jitter_of(&self, i: usize) -> f64 {
+        self.variables[i].jitter.unwrap_or(self.objective.jitter)
+    }
+
     /// Ensemble size in force (0 without a robust objective).
     pub fn members(&self) -> usize {
         match self.robust() {

@@ -71,7 +71,8 @@ pub struct Objective {
     /// `members` is larger).
     #[serde(default = "default_factors")]
     pub amplitude_factors: Vec<f64>,
-    /// Relative jitter of every variable, uniform in [-jitter, +jitter].
+    /// Relative jitter of every variable, uniform in [-jitter, +jitter],
+    /// unless the variable gives its own (`[[variable]] jitter`).
     #[serde(default = "default_jitter")]
     pub jitter: f64,
     /// Ensemble size; default: the number of amplitude factors.

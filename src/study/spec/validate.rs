@@ -80,6 +80,20 @@ impl StudySpec {
         if !(o.jitter >= 0.0 && o.jitter < 0.5) {
             return Err(bad("objective.jitter", o.jitter, "must be in [0, 0.5)"));
         }
+        if self.robust() == Robust::None {
+            if let Some((i, v)) = self
+                .variables
+                .iter()
+                .enumerate()
+                .find(|(_, v)| v.jitter.is_some())
+            {
+                return Err(bad(
+                    &format!("variable[{i}] ({}).jitter", v.key),
+                    v.jitter.unwrap_or_default(),
+                    "jitters the robust ensemble, and there is none: set objective.robust = \"mean\" or \"quantile\", or leave it out",
+                ));
+            }
+        }
         if o.worst_corner && self.robust() == Robust::None {
             return Err(bad(
                 "objective.worst_corner",

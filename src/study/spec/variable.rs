@@ -28,6 +28,11 @@ pub struct Variable {
     /// `KEY=VALUE`: the variable counts only where the categorical variable KEY is VALUE.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub when: Option<String>,
+    /// Relative jitter of this variable in a robust ensemble, in place of
+    /// `objective.jitter`: a tolerance of its own (an arm machined to a
+    /// tenth of a millimetre, a resistor to a per cent).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub jitter: Option<f64>,
 }
 
 fn nan() -> f64 {
@@ -51,6 +56,7 @@ impl Variable {
             integer: false,
             choices: None,
             when: None,
+            jitter: None,
         }
     }
 
@@ -109,6 +115,18 @@ pub fn validate_variables(variables: &[Variable], what: &str) -> Result<(), Conf
     }
     for (i, v) in variables.iter().enumerate() {
         let k = format!("variable[{i}] ({})", v.key);
+        if let Some(j) = v.jitter {
+            if !(0.0..0.5).contains(&j) {
+                return Err(bad(&format!("{k}.jitter"), j, "must be in [0, 0.5)"));
+            }
+            if !v.has_range() || v.integer {
+                return Err(bad(
+                    &format!("{k}.jitter"),
+                    j,
+                    "only real numbers are jittered: leave it out of an integer variable or one of choices alone",
+                ));
+            }
+        }
         if !v.has_range() {
             if !(v.min.is_nan() && v.max.is_nan()) {
                 return Err(bad(
