@@ -584,6 +584,47 @@ fn bad_study_files_get_clear_errors() {
             "robust = \"none\"\nworst_corner = true",
             &["objective.worst_corner", "robust objective"],
         ),
+        // values that were accepted and then gave nonsense or ran out of memory
+        (
+            "min = 0.0005",
+            "max = nan",
+            &["constraint[0].max", "NaN", "finite"],
+        ),
+        (
+            "min = 0.0005",
+            "min = 0.5\nmax = 0.3",
+            &["constraint[0].min/max", "min must not exceed max"],
+        ),
+        (
+            "particles = 4",
+            "particles = 4\n\n[evaluation]\npenalty = -100",
+            &["evaluation.penalty", "-100", ">= 0"],
+        ),
+        (
+            "quantile = 0.25",
+            "quantile = 0.25\namplitude_factors = [1.0, inf]",
+            &["objective.amplitude_factors", "finite"],
+        ),
+        (
+            "quantile = 0.25",
+            "quantile = 0.25\nmembers = 1000000000",
+            &["objective.members", "1000000000", "at most 1000000"],
+        ),
+        (
+            "min = 1.0\nmax = 50.0",
+            "min = -1e308\nmax = 1e308",
+            &["generator.resistance", "max - min finite"],
+        ),
+        (
+            "method = \"particle-swarm\"\nparticles = 4",
+            "method = \"nelder-mead\"\nstarts = 13",
+            &["optimiser.starts", "13", "study.budget (12)"],
+        ),
+        (
+            "key = \"generator.resistance\"\nmin = 1.0\nmax = 50.0\nlog = true",
+            "key = \"mechanism.attach_node\"\nmin = 3.0\nmax = 9.0",
+            &["mechanism.attach_node", "integer key", "integer = true"],
+        ),
     ];
     for (from, to, words) in cases {
         let text = if to.is_empty() {

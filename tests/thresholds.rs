@@ -378,6 +378,23 @@ fn calibrate_end_to_end_and_resume() {
     let r2 = json(&out.join("calibration.json"));
     assert_eq!(r["evaluations"], r2["evaluations"]);
     assert_eq!(r["best"], r2["best"]);
+    // `region.points = 0` asks for no slices: the report goes without them
+    let study = dir.join("no-slices.toml");
+    std::fs::write(&study, TINY_CALIBRATION.replace("points = 2", "points = 0")).unwrap();
+    let out = dir.join("no-slices");
+    let (code, _, err) = vamp(&[
+        "calibrate",
+        study.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.join("README.md").exists() && !out.join("slices.png").exists());
+    assert_eq!(
+        json(&out.join("calibration.json"))["slices"],
+        serde_json::json!([])
+    );
 }
 
 #[test]

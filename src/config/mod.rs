@@ -45,6 +45,22 @@ pub fn bad(key: &str, value: impl fmt::Display, allowed: impl Into<String>) -> C
     }
 }
 
+/// The most of anything a study counts (evaluations, members, points,
+/// samples, starts): a million runs is days of computing, and a larger
+/// number is a slip that would otherwise end in an allocation failure.
+pub const COUNT_CAP: usize = 1_000_000;
+
+/// `key = value` for a count: between `min` and [`COUNT_CAP`].
+pub fn check_count(key: &str, value: usize, min: usize) -> Result<(), ConfigError> {
+    if value < min {
+        return Err(bad(key, value, format!("must be at least {min}")));
+    }
+    if value > COUNT_CAP {
+        return Err(bad(key, value, format!("must be at most {COUNT_CAP}")));
+    }
+    Ok(())
+}
+
 /// The whole model: what `vamp simulate` runs.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields, default)]
@@ -298,6 +314,13 @@ impl Model {
             }
         }
         positive("simulation.duration", s.duration, "s")?;
+        if s.duration > 1.0e6 {
+            return Err(bad(
+                "simulation.duration",
+                s.duration,
+                "must be at most 1e6 s (the vibration of interest dies out within seconds)",
+            ));
+        }
         positive("simulation.output_step", s.output_step, "s")?;
         if s.output_step > s.duration {
             return Err(bad(
@@ -306,11 +329,23 @@ impl Model {
                 format!("must not exceed simulation.duration = {} s", s.duration),
             ));
         }
-        if s.duration / s.output_step > 1.0e8 {
+        let steps = s.duration / s.output_step;
+        if steps > 1.0e7 {
             return Err(bad(
                 "simulation.output_step",
                 s.output_step,
-                "gives more than 1e8 output rows; use a larger step",
+                "gives more than 1e7 output rows (gigabytes of series); use a larger step",
+            ));
+        }
+        // a uniform grid that ends at the run's end: its last row is the end state
+        if (steps - steps.round()).abs() > 1.0e-9 * steps.max(1.0) {
+            return Err(bad(
+                "simulation.output_step",
+                s.output_step,
+                format!(
+                    "must divide simulation.duration = {} s into whole steps (it gives {steps:.4})",
+                    s.duration
+                ),
             ));
         }
         nonneg("simulation.limit_tolerance", s.limit_tolerance, "m")?;

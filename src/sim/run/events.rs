@@ -9,6 +9,10 @@ use crate::sim::integrator::dense_value;
 use crate::sim::system::Probe;
 use crate::sim::Cause;
 
+/// The most samples the event scan takes on one step: a step of ordinary
+/// length takes a few dozen.
+const MAX_SCAN_SAMPLES: usize = 1 << 16;
+
 /// Scalar dense output of one functional over a step.
 #[derive(Debug, Clone, Copy, Default)]
 pub(super) struct Dense4 {
@@ -127,7 +131,8 @@ impl Driver {
         };
         // sample points: at most 1e-3 s and the output step apart
         let spacing = self.dt_out.min(1.0e-3);
-        let m = ((h / spacing * (1.0 - 1e-12)).ceil() as usize).max(1);
+        // (bounded, so that an absurdly long step cannot stall the scan)
+        let m = ((h / spacing * (1.0 - 1e-12)).ceil() as usize).clamp(1, MAX_SCAN_SAMPLES);
         let mut prev_theta = 0.0;
         let mut prev = look_at(self, 0.0);
         let mut cut: Option<f64> = None; // truncate the step here (ramp start)

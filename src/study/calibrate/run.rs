@@ -91,7 +91,8 @@ pub fn run(
                 calibrator.evaluate(SLICE_STREAM + i, k, &u)
             })
             .collect();
-        for (i, v) in spec.variables.iter().enumerate() {
+        // `region.points = 0`: no slices at all, not slices of no points
+        for (i, v) in spec.variables.iter().enumerate().filter(|_| p > 0) {
             slices.push(Slice {
                 key: v.key.clone(),
                 evals: evals[i * p..(i + 1) * p].to_vec(),

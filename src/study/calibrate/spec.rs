@@ -121,9 +121,7 @@ impl CalibrationStudy {
 
     /// Check every value; returns each mechanism's control model.
     pub fn validate(&self) -> Result<Vec<Model>, ConfigError> {
-        if self.study.budget < 1 {
-            return Err(bad("study.budget", self.study.budget, "must be at least 1"));
-        }
+        crate::config::check_count("study.budget", self.study.budget, 1)?;
         self.tuning.validate("tuning")?;
         let models = mechanism_models(&self.mechanisms, &self.base)?;
         for (i, m) in self.mechanisms.iter().enumerate() {
@@ -173,6 +171,8 @@ impl CalibrationStudy {
         if self.region.points == 1 {
             return Err(bad("region.points", 1, "must be 0 or at least 2"));
         }
+        crate::config::check_count("region.points", self.region.points, 0)?;
+        crate::config::check_count("region.sweep", self.region.sweep, 0)?;
         if self.evaluation.wall_limit_s.is_nan() || self.evaluation.wall_limit_s <= 0.0 {
             return Err(bad(
                 "evaluation.wall_limit_s",

@@ -166,9 +166,7 @@ impl ComparisonSpec {
             }
         }
         if let Some(r) = &self.reoptimise {
-            if r.budget < 1 {
-                return Err(bad("reoptimise.budget", r.budget, "must be at least 1"));
-            }
+            crate::config::check_count("reoptimise.budget", r.budget, 1)?;
             let spec = self.study_for(&self.variants[0]);
             spec.validate().map_err(|e| match e {
                 ConfigError::OutOfRange {

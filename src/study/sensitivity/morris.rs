@@ -74,14 +74,8 @@ impl Default for MorrisSettings {
 
 impl MorrisSettings {
     pub fn validate(&self) -> Result<(), ConfigError> {
-        if self.trajectories < 2 {
-            return Err(bad(
-                "sensitivity.morris.trajectories",
-                self.trajectories,
-                "must be at least 2",
-            ));
-        }
-        if self.levels < 2 || self.levels % 2 == 1 {
+        crate::config::check_count("sensitivity.morris.trajectories", self.trajectories, 2)?;
+        if self.levels < 2 || self.levels % 2 == 1 || self.levels > crate::config::COUNT_CAP {
             return Err(bad(
                 "sensitivity.morris.levels",
                 self.levels,

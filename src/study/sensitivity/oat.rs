@@ -48,7 +48,7 @@ impl OatSettings {
                 "must be at least 2 (both bounds)",
             ));
         }
-        Ok(())
+        crate::config::check_count("sensitivity.oat.points", self.points, 2)
     }
 }
 

@@ -70,6 +70,7 @@ impl SobolSettings {
                 "must be at least 8 rows",
             ));
         }
+        crate::config::check_count("sensitivity.sobol.samples", self.samples, 8)?;
         check_bootstrap("sobol", self.bootstrap, self.confidence)
     }
 }

@@ -21,10 +21,28 @@ impl StudySpec {
         model.validate()?;
         crate::study::space::Space::new(&self.variables, &model)?;
         for v in self.variables.iter().filter(|v| v.has_range()) {
-            let probe = format!("{}={}", v.key, v.value(0.5));
-            model.with_overrides(&[probe]).map_err(|e| {
-                anyhow::anyhow!("variable `{}` is not a usable model key: {e}", v.key)
-            })?;
+            // the middle of the range, spelt as an evaluation spells it
+            let mid = v.value(0.5);
+            let text = |x: f64| {
+                if v.integer {
+                    format!("{}={}", v.key, x.round() as i64)
+                } else {
+                    format!("{}={x:?}", v.key)
+                }
+            };
+            if let Err(e) = model.with_overrides(&[text(mid)]) {
+                let whole = format!("{}={}", v.key, mid.round() as i64);
+                if !v.integer && model.with_overrides(&[whole]).is_ok() {
+                    anyhow::bail!(
+                        "variable `{}` is an integer key: add `integer = true` to its [[variable]]",
+                        v.key
+                    );
+                }
+                anyhow::bail!(
+                    "variable `{}` cannot take the middle of its range, {mid:?}: {e}",
+                    v.key
+                );
+            }
         }
         Ok(model)
     }

@@ -1,7 +1,7 @@
 //! `[optimiser]`: which method drives the search, its settings and their
 //! checks.
 
-use crate::config::{bad, ConfigError};
+use crate::config::{bad, check_count, ConfigError};
 use serde::{Deserialize, Serialize};
 
 /// Which optimiser drives the study.
@@ -98,20 +98,9 @@ impl Optimiser {
                 format!("is for one variable; this study has {dims}"),
             ));
         }
-        if self.particles < 2 {
-            return Err(bad(
-                "optimiser.particles",
-                self.particles,
-                "must be at least 2",
-            ));
-        }
-        if self.population < 4 {
-            return Err(bad(
-                "optimiser.population",
-                self.population,
-                "must be at least 4",
-            ));
-        }
+        check_count("optimiser.particles", self.particles, 2)?;
+        check_count("optimiser.population", self.population, 4)?;
+        check_count("optimiser.max_combinations", self.max_combinations, 1)?;
         if !(0.0..0.9).contains(&self.polish) {
             return Err(bad(
                 "optimiser.polish",
@@ -119,9 +108,7 @@ impl Optimiser {
                 "must be in [0, 0.9): the share of a swarm's budget for its polish",
             ));
         }
-        if self.starts < 1 {
-            return Err(bad("optimiser.starts", self.starts, "must be at least 1"));
-        }
+        check_count("optimiser.starts", self.starts, 1)?;
         if !(self.tolerance > 0.0 && self.tolerance < 0.5) {
             return Err(bad(
                 "optimiser.tolerance",

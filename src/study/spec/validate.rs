@@ -3,14 +3,12 @@
 
 use super::objective::check_score;
 use super::{validate_variables, Method, Over, Robust, StudySpec};
-use crate::config::{bad, ConfigError};
+use crate::config::{bad, check_count, ConfigError};
 
 impl StudySpec {
     /// Check the study's own values; the base model is checked when resolved.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        if self.study.budget < 1 {
-            return Err(bad("study.budget", self.study.budget, "must be at least 1"));
-        }
+        check_count("study.budget", self.study.budget, 1)?;
         validate_variables(&self.variables, "study")?;
         check_score("objective.score", &self.objective.score)?;
         if let Some(scores) = &self.objective.scores {
@@ -70,11 +68,15 @@ impl StudySpec {
         if !(o.quantile > 0.0 && o.quantile < 1.0) {
             return Err(bad("objective.quantile", o.quantile, "must be in (0, 1)"));
         }
-        if o.amplitude_factors.is_empty() || o.amplitude_factors.iter().any(|f| !(*f > 0.0)) {
+        if o.amplitude_factors.is_empty()
+            || o.amplitude_factors
+                .iter()
+                .any(|f| !(f.is_finite() && *f > 0.0))
+        {
             return Err(bad(
                 "objective.amplitude_factors",
                 format!("{:?}", o.amplitude_factors),
-                "must be a non-empty list of positive factors",
+                "must be a non-empty list of finite positive factors",
             ));
         }
         if !(o.jitter >= 0.0 && o.jitter < 0.5) {
@@ -101,8 +103,8 @@ impl StudySpec {
                 "needs a robust objective (objective.robust = \"mean\" or \"quantile\")",
             ));
         }
-        if self.robust() != Robust::None && self.members() < 1 {
-            return Err(bad("objective.members", 0, "must be at least 1"));
+        if self.robust() != Robust::None {
+            check_count("objective.members", self.members(), 1)?;
         }
         for (i, c) in self.constraints.iter().enumerate() {
             check_score(&format!("constraint[{i}].score"), &c.score)?;
@@ -112,6 +114,24 @@ impl StudySpec {
                     &c.score,
                     "needs min or max",
                 ));
+            }
+            for (end, v) in [("min", c.min), ("max", c.max)] {
+                if let Some(v) = v.filter(|v| !v.is_finite()) {
+                    return Err(bad(
+                        &format!("constraint[{i}].{end}"),
+                        v,
+                        "must be a finite bound",
+                    ));
+                }
+            }
+            if let (Some(lo), Some(hi)) = (c.min, c.max) {
+                if lo > hi {
+                    return Err(bad(
+                        &format!("constraint[{i}].min/max"),
+                        format!("[{lo}, {hi}]"),
+                        "no score can meet it: min must not exceed max",
+                    ));
+                }
             }
             if c.over == Over::Ensemble && self.robust() == Robust::None {
                 return Err(bad(
@@ -136,6 +156,17 @@ impl StudySpec {
         } else {
             self.optimiser.validate(self.variables.len())?;
         }
+        if self.optimiser.method == Method::NelderMead && self.optimiser.starts > self.study.budget
+        {
+            return Err(bad(
+                "optimiser.starts",
+                self.optimiser.starts,
+                format!(
+                    "must not exceed study.budget ({}): each start needs evaluations of its own",
+                    self.study.budget
+                ),
+            ));
+        }
         if !(self.evaluation.wall_limit_s > 0.0) {
             return Err(bad(
                 "evaluation.wall_limit_s",
@@ -143,11 +174,11 @@ impl StudySpec {
                 "must be > 0 s",
             ));
         }
-        if !self.evaluation.penalty.is_finite() {
+        if !(self.evaluation.penalty.is_finite() && self.evaluation.penalty >= 0.0) {
             return Err(bad(
                 "evaluation.penalty",
                 self.evaluation.penalty,
-                "must be finite",
+                "must be finite and >= 0: a negative penalty would reward infeasible designs",
             ));
         }
         Ok(())

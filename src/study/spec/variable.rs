@@ -140,11 +140,12 @@ pub fn validate_variables(variables: &[Variable], what: &str) -> Result<(), Conf
             }
             continue;
         }
-        if !(v.min.is_finite() && v.max.is_finite() && v.min < v.max) {
+        if !(v.min.is_finite() && v.max.is_finite() && v.min < v.max && (v.max - v.min).is_finite())
+        {
             return Err(bad(
                 &format!("{k}.min/max"),
                 format!("[{}, {}]", v.min, v.max),
-                "must be finite with min < max",
+                "must be finite with min < max (and max - min finite)",
             ));
         }
         if v.log && v.min <= 0.0 {

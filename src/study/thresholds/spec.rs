@@ -219,13 +219,7 @@ impl Tuning {
                 "must be finite with 0 < min < max (rad)",
             ));
         }
-        if self.coarse < 3 {
-            return Err(bad(
-                &format!("{key}.coarse"),
-                self.coarse,
-                "must be at least 3",
-            ));
-        }
+        crate::config::check_count(&format!("{key}.coarse"), self.coarse, 3)?;
         if !matches!(self.method, Method::Brent | Method::GoldenSection) {
             return Err(bad(
                 &format!("{key}.method"),
@@ -267,20 +261,18 @@ impl RobustSettings {
             || self
                 .amplitude_factors
                 .iter()
-                .any(|f| f.is_nan() || *f <= 0.0)
+                .any(|f| !(f.is_finite() && *f > 0.0))
         {
             return Err(bad(
                 "robust.amplitude_factors",
                 format!("{:?}", self.amplitude_factors),
-                "must be a non-empty list of positive factors",
+                "must be a non-empty list of finite positive factors",
             ));
         }
         if !(self.jitter >= 0.0 && self.jitter < 0.5) {
             return Err(bad("robust.jitter", self.jitter, "must be in [0, 0.5)"));
         }
-        if self.members() < 1 {
-            return Err(bad("robust.members", 0, "must be at least 1"));
-        }
+        crate::config::check_count("robust.members", self.members(), 1)?;
         Ok(())
     }
 }
@@ -379,9 +371,7 @@ impl ThresholdStudy {
                 "must be finite with 0 < min < max (rad)",
             ));
         }
-        if self.sweep.points < 2 {
-            return Err(bad("sweep.points", self.sweep.points, "must be at least 2"));
-        }
+        crate::config::check_count("sweep.points", self.sweep.points, 2)?;
         if self.evaluation.wall_limit_s.is_nan() || self.evaluation.wall_limit_s <= 0.0 {
             return Err(bad(
                 "evaluation.wall_limit_s",
