@@ -312,3 +312,28 @@ fn bad_input_gets_a_clear_error_and_no_panic() {
         assert!(!dir.join("summary.json").exists());
     }
 }
+
+/// A Slurm option is written into a `#SBATCH` line: a line break or a
+/// second word in it would write lines of its own, so it is refused.
+#[test]
+fn slurm_options_that_would_break_the_job_script_are_refused() {
+    let dir = tmp("slurm-bad");
+    for (opt, v) in [
+        ("--partition", "a\n#SBATCH --x"),
+        ("--time", "abc; rm -rf /"),
+    ] {
+        let (code, _, err) = vamp(&[
+            "slurm",
+            "studies/sensitivity-inertial.toml",
+            "--out",
+            dir.to_str().unwrap(),
+            "--tasks",
+            "2",
+            opt,
+            v,
+        ]);
+        assert_eq!(code, 2, "{opt} {v:?} was accepted");
+        assert!(err.contains(opt) && err.contains("one word"), "{err}");
+        assert!(!dir.join("job.sbatch").exists());
+    }
+}

@@ -64,6 +64,17 @@ pub fn slurm(args: &SlurmArgs) -> Result<()> {
     if a.cpus_per_task == Some(0) {
         bail!("--cpus-per-task = 0: give at least 1");
     }
+    // each is written into a `#SBATCH` line: one word, no line break
+    for (name, v) in [("--partition", &a.partition), ("--time", &a.time)] {
+        if let Some(v) = v.as_deref() {
+            if v.is_empty()
+                || v.chars()
+                    .any(|c| c.is_whitespace() || c.is_control() || c == ';')
+            {
+                bail!("{name} = {v:?}: give one word without spaces, line breaks or `;` (e.g. 01:00:00)");
+            }
+        }
+    }
     let kind = kind_of(&a.study, args.kind.as_deref())?;
     // the command line each task runs must parse
     let probe = a.command("vamp", &kind);
