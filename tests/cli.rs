@@ -337,3 +337,24 @@ fn slurm_options_that_would_break_the_job_script_are_refused() {
         assert!(!dir.join("job.sbatch").exists());
     }
 }
+
+/// `--threads` asks for a pool of that size: zero or thousands are refused
+/// before any work starts.
+#[test]
+fn a_thread_count_out_of_range_is_refused() {
+    let dir = tmp("threads");
+    for (t, words) in [("0", "at least 1"), ("100000", "at most 1024")] {
+        let (code, _, err) = vamp(&[
+            "optimise",
+            "studies/optimise-inertial.toml",
+            "--out",
+            dir.to_str().unwrap(),
+            "--threads",
+            t,
+            "--quiet",
+        ]);
+        assert_eq!(code, 2, "--threads {t}: {err}");
+        assert!(err.contains("--threads") && err.contains(words), "{err}");
+        assert!(!dir.join("best.json").exists());
+    }
+}

@@ -16,7 +16,7 @@ use vamp::study::Journal;
 #[derive(Debug, Clone, Default, clap::Args)]
 pub struct RunArgs {
     /// Worker threads (default: all cores; inside a Slurm job, SLURM_CPUS_PER_TASK).
-    #[arg(long)]
+    #[arg(long, value_parser = thread_count)]
     pub threads: Option<usize>,
     /// Continue the study from its journal in --out.
     #[arg(long)]
@@ -110,6 +110,20 @@ pub fn warn_of_journal_failures() {
     }
 }
 
+/// The most threads a study may ask for.
+pub const MAX_THREADS: usize = 1024;
+
+/// `--threads N`, checked as it is read, before any output is written.
+pub fn thread_count(s: &str) -> Result<usize, String> {
+    let t: usize = s
+        .parse()
+        .map_err(|_| format!("`{s}` is not a whole number of threads"))?;
+    if !(1..=MAX_THREADS).contains(&t) {
+        return Err(format!("give at least 1 and at most {MAX_THREADS}"));
+    }
+    Ok(t)
+}
+
 /// A rayon pool with the requested number of threads (default: Slurm's
 /// `SLURM_CPUS_PER_TASK` inside a job, else every core).
 pub fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
@@ -118,6 +132,10 @@ pub fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
     if let Some(t) = threads.map_or_else(super::slurm::default_threads, |t| Ok(Some(t)))? {
         if t == 0 {
             bail!("--threads = 0: give at least 1");
+        }
+        // a thread per core is the most that helps; thousands only thrash
+        if t > MAX_THREADS {
+            bail!("--threads = {t}: give at most {MAX_THREADS}");
         }
         b = b.num_threads(t);
     }

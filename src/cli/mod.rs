@@ -90,7 +90,7 @@ pub enum Command {
         /// The --out folder of the shards.
         dir: PathBuf,
         /// Worker threads for the follow-up work (default: all cores).
-        #[arg(long)]
+        #[arg(long, value_parser = common::thread_count)]
         threads: Option<usize>,
         /// No progress bar.
         #[arg(long)]
