@@ -174,21 +174,12 @@ fn bad_input_gets_a_clear_error_and_no_panic() {
             &["initial.w_attach", "finite"],
         ),
         (
-            &[
-                "--set",
-                "simulation.duration=0.5",
-                "--set",
-                "simulation.output_step=0.3",
-            ],
-            &["simulation.output_step", "0.3", "whole steps"],
-        ),
-        (
             &["--set", "simulation.duration=1e300"],
             &["simulation.duration", "at most 1e6 s"],
         ),
         (
-            &["--set", "simulation.output_step=1e-7"],
-            &["simulation.output_step", "1e7 output rows"],
+            &["--set", "simulation.output_step=1e-8"],
+            &["simulation.output_step", "1e8 output rows"],
         ),
         (
             &["--set", "generator.capacitance=0"],

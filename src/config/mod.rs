@@ -329,23 +329,11 @@ impl Model {
                 format!("must not exceed simulation.duration = {} s", s.duration),
             ));
         }
-        let steps = s.duration / s.output_step;
-        if steps > 1.0e7 {
+        if s.duration / s.output_step > 1.0e8 {
             return Err(bad(
                 "simulation.output_step",
                 s.output_step,
-                "gives more than 1e7 output rows (gigabytes of series); use a larger step",
-            ));
-        }
-        // a uniform grid that ends at the run's end: its last row is the end state
-        if (steps - steps.round()).abs() > 1.0e-9 * steps.max(1.0) {
-            return Err(bad(
-                "simulation.output_step",
-                s.output_step,
-                format!(
-                    "must divide simulation.duration = {} s into whole steps (it gives {steps:.4})",
-                    s.duration
-                ),
+                "gives more than 1e8 output rows; use a larger step",
             ));
         }
         nonneg("simulation.limit_tolerance", s.limit_tolerance, "m")?;
