@@ -349,3 +349,70 @@ fn a_thread_count_out_of_range_is_refused() {
         assert!(!dir.join("best.json").exists());
     }
 }
+
+/// A design map records why a point failed, beside its status, as the
+/// journal does: an arm too short to reach the start is named so.
+#[test]
+fn a_map_names_the_reason_of_each_failed_point() {
+    let dir = tmp("map-reason");
+    std::fs::create_dir_all(&dir).unwrap();
+    let study = dir.join("map.toml");
+    std::fs::write(
+        &study,
+        r#"
+[study]
+name = "map-reason"
+
+[base]
+case = "inertial-resistor"
+set = ["simulation.duration=0.2"]
+
+[[variable]]
+key = "mechanism.l2"
+min = 0.15
+max = 0.25
+
+[[variable]]
+key = "generator.resistance"
+min = 5.0
+max = 10.0
+
+[objective]
+robust = "none"
+"#,
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let (code, _, err) = vamp(&[
+        "map",
+        study.to_str().unwrap(),
+        "--x",
+        "generator.resistance",
+        "--y",
+        "mechanism.l2",
+        "--points",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let mut rows = csv::Reader::from_path(out.join("map.csv")).unwrap();
+    let header = rows.headers().unwrap().clone();
+    let (status, reason) = (
+        header.iter().position(|h| h == "status").unwrap(),
+        header.iter().position(|h| h == "reason").unwrap(),
+    );
+    let rows: Vec<csv::StringRecord> = rows.records().map(|r| r.unwrap()).collect();
+    assert_eq!(rows.len(), 4);
+    for r in &rows {
+        let l2: f64 = r[1].parse().unwrap();
+        if l2 < 0.2 {
+            assert_ne!(&r[status], "ok");
+            assert!(r[reason].contains("cannot reach"), "{:?}", r);
+        } else {
+            assert_eq!(&r[status], "ok");
+            assert!(r[reason].is_empty(), "{:?}", r);
+        }
+    }
+}

@@ -95,6 +95,8 @@ pub fn write(out: &Path, view: &MapView) -> Result<()> {
     ];
     header.push(format!("objective: {score} ({})", unit(score)));
     header.extend(SCORES.iter().map(|(s, u)| format!("{s} ({u})")));
+    // why a point is infeasible or failed, as the journal records it
+    header.push("reason".into());
     w.write_record(&header)?;
     for (j, row) in sim.cells.iter().enumerate() {
         for (i, e) in row.iter().enumerate() {
@@ -113,6 +115,7 @@ pub fn write(out: &Path, view: &MapView) -> Result<()> {
                     .map(|v| format!("{v:e}"))
                     .unwrap_or_default()
             }));
+            r.push(e.reason.clone().unwrap_or_default());
             w.write_record(&r)?;
         }
     }
@@ -267,7 +270,7 @@ pub fn write(out: &Path, view: &MapView) -> Result<()> {
     for c in &spec.constraints {
         let _ = writeln!(s, "![{}](map_{}.png)\n", c.score, c.score);
     }
-    let _ = writeln!(s, "Files: `map.csv` (every grid point with every score), `modal.csv`, `map.json` (the grids, the best point).\n");
+    let _ = writeln!(s, "Files: `map.csv` (every grid point with every score, and the reason where it is infeasible or failed), `modal.csv`, `map.json` (the grids, the best point).\n");
     write_atomic(out.join("README.md"), s)?;
     Ok(())
 }
