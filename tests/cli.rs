@@ -173,6 +173,15 @@ fn bad_input_gets_a_clear_error_and_no_panic() {
             &["--set", "initial.w_attach=inf"],
             &["initial.w_attach", "finite"],
         ),
+        // a number where a word is wanted: the allowed words are named
+        (
+            &["--set", "controller.kind=3"],
+            &["controller.kind", "`3`", "none", "range-threshold"],
+        ),
+        (
+            &["--set", "beam.supports=1"],
+            &["beam.supports", "pinned-pinned", "clamped-free"],
+        ),
         (
             &["--set", "simulation.duration=1e300"],
             &["simulation.duration", "at most 1e6 s"],

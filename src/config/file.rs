@@ -14,19 +14,55 @@ pub fn from_table<T: serde::de::DeserializeOwned>(table: toml::Table) -> Result<
         if let Some(msg) = unknown_key_message(&value, &path, &inner) {
             return ConfigError::Parse(msg);
         }
-        // the path is given in front; drop the TOML reader's own "in `key`" line
-        let inner = inner
-            .lines()
-            .filter(|l| !l.starts_with("in `"))
-            .collect::<Vec<_>>()
-            .join(" ");
-        let inner = inner.trim_end();
+        // a number or a list where a word is wanted: serde names no words,
+        // the same value read as a word names them all
+        if inner.contains("expected string only") {
+            if let Some(word) = as_word(&value, &path) {
+                if let Err(e) = serde_path_to_error::deserialize::<_, T>(word) {
+                    return ConfigError::Parse(format!(
+                        "{path}: {}",
+                        without_key_line(&e.into_inner().to_string())
+                    ));
+                }
+            }
+        }
+        let inner = without_key_line(&inner);
         if path.is_empty() || path == "." {
             ConfigError::Parse(inner.to_string())
         } else {
             ConfigError::Parse(format!("{path}: {inner}"))
         }
     })
+}
+
+/// A serde message without the TOML reader's own "in `key`" line: the path
+/// is given in front.
+fn without_key_line(inner: &str) -> String {
+    inner
+        .lines()
+        .filter(|l| !l.starts_with("in `"))
+        .collect::<Vec<_>>()
+        .join(" ")
+        .trim_end()
+        .to_string()
+}
+
+/// `value` with the entry at the dotted `path` (section.key) replaced by
+/// its text as a TOML string; `None` where there is no such entry or it is
+/// a string already.
+fn as_word(value: &toml::Value, path: &str) -> Option<toml::Value> {
+    let (section, key) = path.split_once('.')?;
+    let mut out = value.clone();
+    let slot = out.get_mut(section)?.get_mut(key)?;
+    if slot.is_str() {
+        return None;
+    }
+    let text = match &*slot {
+        toml::Value::Array(a) if a.is_empty() => "[]".to_string(),
+        other => other.to_string(),
+    };
+    *slot = toml::Value::String(text);
+    Some(out)
 }
 
 /// The message for an unknown key: the whole dotted key (for an unknown
