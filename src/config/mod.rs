@@ -55,6 +55,12 @@ pub fn check_count(key: &str, value: usize, min: usize) -> Result<(), ConfigErro
     if value < min {
         return Err(bad(key, value, format!("must be at least {min}")));
     }
+    check_cap(key, value)
+}
+
+/// `key = value` for a count whose least value has a check of its own: at
+/// most [`COUNT_CAP`].
+pub fn check_cap(key: &str, value: usize) -> Result<(), ConfigError> {
     if value > COUNT_CAP {
         return Err(bad(key, value, format!("must be at most {COUNT_CAP}")));
     }

@@ -108,6 +108,16 @@ impl Variable {
     pub fn is_categorical(&self) -> bool {
         self.choices.is_some()
     }
+
+    /// The `KEY=VALUE` override that sets the variable to the number `x`:
+    /// rounded on an integer variable, every digit kept on a real one.
+    pub fn set_number(&self, x: f64) -> String {
+        if self.integer {
+            format!("{}={}", self.key, x.round() as i64)
+        } else {
+            format!("{}={x:?}", self.key)
+        }
+    }
 }
 
 impl Space {
@@ -415,8 +425,7 @@ impl Space {
             .iter()
             .zip(p.levels.iter().zip(&p.values))
             .filter_map(|(v, (l, x))| match l {
-                Level::Number if v.integer => Some(format!("{}={}", v.key, x.round() as i64)),
-                Level::Number => Some(format!("{}={x:?}", v.key)),
+                Level::Number => Some(v.set_number(*x)),
                 Level::Choice(k) => Some(format!("{}={}", v.key, value_text(&v.options()[*k]))),
                 Level::Inactive => None,
             })

@@ -92,11 +92,13 @@ pub fn run(
             })
             .collect();
         // `region.points = 0`: no slices at all, not slices of no points
-        for (i, v) in spec.variables.iter().enumerate().filter(|_| p > 0) {
-            slices.push(Slice {
-                key: v.key.clone(),
-                evals: evals[i * p..(i + 1) * p].to_vec(),
-            });
+        if p > 0 {
+            for (i, v) in spec.variables.iter().enumerate() {
+                slices.push(Slice {
+                    key: v.key.clone(),
+                    evals: evals[i * p..(i + 1) * p].to_vec(),
+                });
+            }
         }
         if let Ok(claims) = calibrator.claims(&b.values) {
             b.claims = claims;

@@ -171,8 +171,8 @@ impl CalibrationStudy {
         if self.region.points == 1 {
             return Err(bad("region.points", 1, "must be 0 or at least 2"));
         }
-        crate::config::check_count("region.points", self.region.points, 0)?;
-        crate::config::check_count("region.sweep", self.region.sweep, 0)?;
+        crate::config::check_cap("region.points", self.region.points)?;
+        crate::config::check_cap("region.sweep", self.region.sweep)?;
         if self.evaluation.wall_limit_s.is_nan() || self.evaluation.wall_limit_s <= 0.0 {
             return Err(bad(
                 "evaluation.wall_limit_s",

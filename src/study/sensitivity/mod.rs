@@ -256,7 +256,7 @@ pub(crate) fn check_bootstrap(
             "must be at least 10 resamples",
         ));
     }
-    crate::config::check_count(&format!("sensitivity.{section}.bootstrap"), replicates, 10)?;
+    crate::config::check_cap(&format!("sensitivity.{section}.bootstrap"), replicates)?;
     if !(confidence > 0.0 && confidence < 1.0) {
         return Err(bad(
             &format!("sensitivity.{section}.confidence"),

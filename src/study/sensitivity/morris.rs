@@ -75,13 +75,14 @@ impl Default for MorrisSettings {
 impl MorrisSettings {
     pub fn validate(&self) -> Result<(), ConfigError> {
         crate::config::check_count("sensitivity.morris.trajectories", self.trajectories, 2)?;
-        if self.levels < 2 || self.levels % 2 == 1 || self.levels > crate::config::COUNT_CAP {
+        if self.levels < 2 || self.levels % 2 == 1 {
             return Err(bad(
                 "sensitivity.morris.levels",
                 self.levels,
                 "must be even and at least 2",
             ));
         }
+        crate::config::check_cap("sensitivity.morris.levels", self.levels)?;
         check_bootstrap("morris", self.bootstrap, self.confidence)
     }
 

@@ -48,7 +48,7 @@ impl OatSettings {
                 "must be at least 2 (both bounds)",
             ));
         }
-        crate::config::check_count("sensitivity.oat.points", self.points, 2)
+        crate::config::check_cap("sensitivity.oat.points", self.points)
     }
 }
 

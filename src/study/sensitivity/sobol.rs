@@ -70,7 +70,7 @@ impl SobolSettings {
                 "must be at least 8 rows",
             ));
         }
-        crate::config::check_count("sensitivity.sobol.samples", self.samples, 8)?;
+        crate::config::check_cap("sensitivity.sobol.samples", self.samples)?;
         check_bootstrap("sobol", self.bootstrap, self.confidence)
     }
 }

@@ -23,14 +23,7 @@ impl StudySpec {
         for v in self.variables.iter().filter(|v| v.has_range()) {
             // the middle of the range, spelt as an evaluation spells it
             let mid = v.value(0.5);
-            let text = |x: f64| {
-                if v.integer {
-                    format!("{}={}", v.key, x.round() as i64)
-                } else {
-                    format!("{}={x:?}", v.key)
-                }
-            };
-            if let Err(e) = model.with_overrides(&[text(mid)]) {
+            if let Err(e) = model.with_overrides(&[v.set_number(mid)]) {
                 let whole = format!("{}={}", v.key, mid.round() as i64);
                 if !v.integer && model.with_overrides(&[whole]).is_ok() {
                     anyhow::bail!(

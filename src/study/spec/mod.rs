@@ -11,7 +11,9 @@ mod validate;
 mod variable;
 
 pub use load::{in_file, load, overlay_file, read_file};
-pub use objective::{Constraint, Objective, Over, Robust, Sense, SCORES};
+pub use objective::{
+    check_amplitude_factors, check_jitter, Constraint, Objective, Over, Robust, Sense, SCORES,
+};
 pub use optimiser::{Method, Optimiser};
 pub use variable::{require_numeric, validate_variables, Variable};
 

@@ -188,6 +188,27 @@ impl Over {
 pub const SCORES: [(&str, &str); crate::study::score::TABLE.len()] =
     crate::study::score::NAMES_AND_UNITS;
 
+/// The amplitude factors of a robust ensemble: a non-empty list of finite
+/// positive factors (`key` names the list).
+pub fn check_amplitude_factors(key: &str, factors: &[f64]) -> Result<(), ConfigError> {
+    if factors.is_empty() || factors.iter().any(|f| !(f.is_finite() && *f > 0.0)) {
+        return Err(bad(
+            key,
+            format!("{factors:?}"),
+            "must be a non-empty list of finite positive factors",
+        ));
+    }
+    Ok(())
+}
+
+/// A relative jitter of a robust ensemble: in [0, 0.5).
+pub fn check_jitter(key: &str, jitter: f64) -> Result<(), ConfigError> {
+    if !(0.0..0.5).contains(&jitter) {
+        return Err(bad(key, jitter, "must be in [0, 0.5)"));
+    }
+    Ok(())
+}
+
 pub(super) fn check_score(key: &str, name: &str) -> Result<(), ConfigError> {
     if SCORES.iter().any(|(s, _)| *s == name) {
         Ok(())

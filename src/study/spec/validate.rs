@@ -1,7 +1,7 @@
 //! The checks of a whole study file, each problem reported with its key;
 //! the base model is checked when it is resolved.
 
-use super::objective::check_score;
+use super::objective::{check_amplitude_factors, check_jitter, check_score};
 use super::{validate_variables, Method, Over, Robust, StudySpec};
 use crate::config::{bad, check_count, ConfigError};
 
@@ -68,20 +68,8 @@ impl StudySpec {
         if !(o.quantile > 0.0 && o.quantile < 1.0) {
             return Err(bad("objective.quantile", o.quantile, "must be in (0, 1)"));
         }
-        if o.amplitude_factors.is_empty()
-            || o.amplitude_factors
-                .iter()
-                .any(|f| !(f.is_finite() && *f > 0.0))
-        {
-            return Err(bad(
-                "objective.amplitude_factors",
-                format!("{:?}", o.amplitude_factors),
-                "must be a non-empty list of finite positive factors",
-            ));
-        }
-        if !(o.jitter >= 0.0 && o.jitter < 0.5) {
-            return Err(bad("objective.jitter", o.jitter, "must be in [0, 0.5)"));
-        }
+        check_amplitude_factors("objective.amplitude_factors", &o.amplitude_factors)?;
+        check_jitter("objective.jitter", o.jitter)?;
         if self.robust() == Robust::None {
             if let Some((i, v)) = self
                 .variables

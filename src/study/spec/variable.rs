@@ -116,9 +116,7 @@ pub fn validate_variables(variables: &[Variable], what: &str) -> Result<(), Conf
     for (i, v) in variables.iter().enumerate() {
         let k = format!("variable[{i}] ({})", v.key);
         if let Some(j) = v.jitter {
-            if !(0.0..0.5).contains(&j) {
-                return Err(bad(&format!("{k}.jitter"), j, "must be in [0, 0.5)"));
-            }
+            super::objective::check_jitter(&format!("{k}.jitter"), j)?;
             if !v.has_range() || v.integer {
                 return Err(bad(
                     &format!("{k}.jitter"),

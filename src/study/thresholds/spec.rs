@@ -5,8 +5,8 @@
 use crate::cases;
 use crate::config::{bad, ConfigError, ControllerKind, Model};
 use crate::study::spec::{
-    in_file, read_file, Base, EvaluationSettings, Method, Objective, Optimiser, Robust, Sense,
-    StudyInfo, StudySpec, Variable,
+    check_amplitude_factors, check_jitter, in_file, read_file, Base, EvaluationSettings, Method,
+    Objective, Optimiser, Robust, Sense, StudyInfo, StudySpec, Variable,
 };
 
 use serde::{Deserialize, Serialize};
@@ -257,21 +257,8 @@ impl RobustSettings {
     }
 
     pub fn validate(&self) -> Result<(), ConfigError> {
-        if self.amplitude_factors.is_empty()
-            || self
-                .amplitude_factors
-                .iter()
-                .any(|f| !(f.is_finite() && *f > 0.0))
-        {
-            return Err(bad(
-                "robust.amplitude_factors",
-                format!("{:?}", self.amplitude_factors),
-                "must be a non-empty list of finite positive factors",
-            ));
-        }
-        if !(self.jitter >= 0.0 && self.jitter < 0.5) {
-            return Err(bad("robust.jitter", self.jitter, "must be in [0, 0.5)"));
-        }
+        check_amplitude_factors("robust.amplitude_factors", &self.amplitude_factors)?;
+        check_jitter("robust.jitter", self.jitter)?;
         crate::config::check_count("robust.members", self.members(), 1)?;
         Ok(())
     }
