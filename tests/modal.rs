@@ -118,3 +118,14 @@ fn open_circuit_damping_is_the_beams_own() {
     // and the damping of mode 1 is close to the inductive circuit's
     assert!((r.damped[0].damping_ratio - 0.02289).abs() < 1e-3);
 }
+
+/// A coupling too large for f64 is refused with the key named; before, the
+/// unbounded eigenvalue iteration never returned on the overflowed Jacobian.
+#[test]
+fn an_overflowing_coupling_is_refused_not_a_hang() {
+    let mut m = Model::default();
+    m.generator.k_phi = 1e308;
+    let err = modal_analysis(&m).unwrap_err().to_string();
+    assert!(err.contains("generator.k_phi"), "{err}");
+    assert!(err.contains("not finite"), "{err}");
+}

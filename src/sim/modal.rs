@@ -86,7 +86,25 @@ pub fn modal_analysis(model: &Model) -> Result<ModalReport, SimError> {
     let jac = sys
         .jacobian_dense(0.0, &rest)
         .map_err(|_| SimError::Setup("the rest state is outside the model's domain".into()))?;
-    let eig = jac.complex_eigenvalues();
+    let jac_dim = jac.nrows();
+    if jac.iter().any(|v| !v.is_finite()) {
+        return Err(SimError::Setup(
+            "the linear model about the rest state overflows (an entry of its Jacobian is not finite): \
+             a parameter is too large for f64 arithmetic, e.g. generator.k_phi, whose square enters the coupling"
+                .into(),
+        ));
+    }
+    // A bounded QR iteration: nalgebra's unbounded one never returns on a
+    // matrix whose scale spans more than f64 can resolve.
+    let eig = nalgebra::Schur::try_new(jac, f64::EPSILON, 1000 * jac_dim)
+        .ok_or_else(|| {
+            SimError::Setup(
+                "the eigenvalues of the linear model about the rest state did not converge \
+                 (its entries span more than f64 can resolve; check the parameters' sizes)"
+                    .into(),
+            )
+        })?
+        .complex_eigenvalues();
     let mut damped = Vec::new();
     let mut real_poles = Vec::new();
     for l in eig.iter() {
