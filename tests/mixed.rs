@@ -837,3 +837,24 @@ fn a_robust_front_covers_its_baselines_too() {
     run_into(&["optimise", study.to_str().unwrap()], &out, "2", false);
     covered_baselines(&out);
 }
+
+/// A front with no feasible design says so: no NaN reference point and a
+/// nil hypervolume, where before the default reference widened an empty
+/// front into NaN.
+#[test]
+fn a_front_without_a_feasible_design_is_empty_not_nan() {
+    let dir = tmp("front-empty");
+    let text = front_study("front-empty", 8, "")
+        + "\n[[constraint]]\nscore = \"min_reach_margin\"\nmin = 1.0\n";
+    let study = write(&dir, "front.toml", &text);
+    let out = dir.join("out");
+    run_into(&["optimise", study.to_str().unwrap()], &out, "2", false);
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("pareto.json")).unwrap()).unwrap();
+    assert_eq!(j["front_size"].as_u64(), Some(0));
+    assert_eq!(j["hypervolume"].as_f64(), Some(0.0));
+    assert_eq!(j["hypervolume_reference"].as_array().map(Vec::len), Some(0));
+    let readme = std::fs::read_to_string(out.join("README.md")).unwrap();
+    assert!(readme.contains("the front is empty"), "{readme}");
+    assert!(!readme.contains("NaN"), "{readme}");
+}

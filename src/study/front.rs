@@ -148,6 +148,8 @@ pub fn run<'a>(
     let points: Vec<Vec<f64>> = front.iter().map(|&i| all[i].objectives.clone()).collect();
     let reference: Vec<f64> = match &spec.objective.reference {
         Some(r) => r.iter().zip(&senses).map(|(v, s)| s.flip(*v)).collect(),
+        // no feasible design, no front: no default reference to widen
+        None if points.is_empty() => Vec::new(),
         None => (0..scores.len())
             .map(|k| {
                 let lo = points.iter().map(|p| p[k]).fold(f64::INFINITY, f64::min);
@@ -159,7 +161,12 @@ pub fn run<'a>(
             })
             .collect(),
     };
-    let hypervolume = pareto::hypervolume(&points, &reference);
+    // the volume an empty front dominates is nil
+    let hypervolume = if points.is_empty() {
+        0.0
+    } else {
+        pareto::hypervolume(&points, &reference)
+    };
     let knee = pareto::knee(&points).map(|k| front[k]);
     FrontReport {
         ev,

@@ -298,7 +298,7 @@ pub fn front_readme(v: &FrontView<'_>) -> String {
     let _ = writeln!(
         s,
         "(wall time {:.1} s on {} threads)\n\nNSGA-II over {} evaluations (population {}{}): {}. \
-         {} designs are on the front; its hypervolume against the reference point {:?} is {:.6e}.\n",
+         {}\n",
         v.wall_s,
         v.threads,
         v.evaluations,
@@ -309,9 +309,18 @@ pub fn front_readme(v: &FrontView<'_>) -> String {
             k => format!(", the first one seeded with the {k} feasible baselines in the box"),
         },
         objs.join(", "),
-        v.front.len(),
-        v.reference,
-        v.hypervolume
+        if v.front.is_empty() {
+            "No design was feasible, so the front is empty and has no hypervolume \
+             (each evaluation's reason is in `evaluations.csv`)."
+                .to_string()
+        } else {
+            format!(
+                "{} designs are on the front; its hypervolume against the reference point {:?} is {:.6e}.",
+                v.front.len(),
+                v.reference,
+                v.hypervolume
+            )
+        }
     );
     let _ = writeln!(s, "![front](pareto.png)\n");
     let head: Vec<String> = v
