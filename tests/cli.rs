@@ -359,6 +359,35 @@ fn a_thread_count_out_of_range_is_refused() {
     }
 }
 
+/// A folder where the journal goes is named as such, with or without
+/// `--resume`, instead of a bare "Is a directory" or a false "already holds
+/// a study journal".
+#[test]
+fn a_folder_in_the_journal_s_place_is_named() {
+    let dir = tmp("journal-folder");
+    std::fs::create_dir_all(dir.join("journal.jsonl")).unwrap();
+    for resume in [false, true] {
+        let mut args = vec![
+            "optimise",
+            "studies/optimise-controller.toml",
+            "--out",
+            dir.to_str().unwrap(),
+            "--budget",
+            "3",
+            "--quiet",
+        ];
+        if resume {
+            args.push("--resume");
+        }
+        let (code, _, err) = vamp(&args);
+        assert_eq!(code, 2, "resume {resume}: {err}");
+        assert!(
+            err.contains("journal.jsonl is not a file") && !err.contains("already holds"),
+            "resume {resume}: {err}"
+        );
+    }
+}
+
 /// A design map records why a point failed, beside its status, as the
 /// journal does: an arm too short to reach the start is named so.
 #[test]

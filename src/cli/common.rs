@@ -65,6 +65,7 @@ pub fn open_journal(out: &Path, resume: bool) -> Result<Journal> {
 pub fn open_journal_whole(out: &Path, resume: bool) -> Result<Journal> {
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     let path = out.join("journal.jsonl");
+    vamp::study::journal::refuse_non_file(&path)?;
     if path.exists() && !resume {
         bail!(
             "{} already holds a study journal: pass --resume to continue it, or choose another --out",

@@ -161,19 +161,30 @@ pub struct Journal<R = Evaluation> {
 impl<R: Entry> Journal<R> {
     /// Open (creating) a journal; with `resume`, read what it holds.
     pub fn open(path: &Path, resume: bool) -> anyhow::Result<Journal<R>> {
+        use anyhow::Context;
+        refuse_non_file(path)?;
         let mut known = HashMap::new();
         if resume && path.exists() {
             for e in Journal::<R>::read(path)? {
                 known.insert(e.key().to_string(), e);
             }
         } else if path.exists() {
-            std::fs::remove_file(path)?;
+            std::fs::remove_file(path)
+                .with_context(|| format!("cannot replace the journal {}", path.display()))?;
         }
-        let mut file = OpenOptions::new().create(true).append(true).open(path)?;
+        let cannot_write = || format!("cannot write the journal {}", path.display());
+        let mut file = OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(path)
+            .with_context(cannot_write)?;
         // end a torn last line, so that the next record starts on its own line
-        if last_byte(path)?.is_some_and(|b| b != b'\n') {
-            file.write_all(b"\n")?;
-            file.sync_data()?;
+        if last_byte(path)
+            .with_context(cannot_write)?
+            .is_some_and(|b| b != b'\n')
+        {
+            file.write_all(b"\n").with_context(cannot_write)?;
+            file.sync_data().with_context(cannot_write)?;
         }
         Ok(Journal {
             path: path.to_path_buf(),
@@ -188,7 +199,12 @@ impl<R: Entry> Journal<R> {
 
     /// Read every record of a journal file (a torn or foreign line is skipped).
     pub fn read(path: &Path) -> anyhow::Result<Vec<R>> {
-        let reader = BufReader::new(File::open(path)?);
+        use anyhow::Context;
+        refuse_non_file(path)?;
+        let reader = BufReader::new(
+            File::open(path)
+                .with_context(|| format!("cannot read the journal {}", path.display()))?,
+        );
         let mut out = Vec::new();
         for line in reader.lines() {
             let Ok(line) = line else { break };
@@ -299,4 +315,16 @@ fn last_byte(path: &Path) -> std::io::Result<Option<u8>> {
 pub fn hash(text: &str) -> String {
     let d = Sha256::digest(text.as_bytes());
     d.iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// Refuse a journal path that exists and is not a file (a folder, say),
+/// which would otherwise fail with a bare "Is a directory".
+pub fn refuse_non_file(path: &Path) -> anyhow::Result<()> {
+    if path.exists() && !path.is_file() {
+        anyhow::bail!(
+            "{} is not a file, so it cannot hold the study's journal: remove it or choose another --out",
+            path.display()
+        );
+    }
+    Ok(())
 }
