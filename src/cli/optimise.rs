@@ -39,6 +39,9 @@ pub fn optimise(args: &OptimiseArgs) -> Result<()> {
             bail!("--budget = 0: give at least 1 evaluation");
         }
         spec.study.budget = b;
+        // the budget bounds other settings (Nelder-Mead's starts, the cap)
+        spec.validate()
+            .map_err(|e| anyhow::anyhow!("with --budget {b}: {e}"))?;
     }
     if let Some(s) = args.seed {
         spec.study.seed = s;

@@ -144,16 +144,29 @@ impl StudySpec {
         } else {
             self.optimiser.validate(self.variables.len())?;
         }
-        if self.optimiser.method == Method::NelderMead && self.optimiser.starts > self.study.budget
-        {
-            return Err(bad(
-                "optimiser.starts",
-                self.optimiser.starts,
-                format!(
-                    "must not exceed study.budget ({}): each start needs evaluations of its own",
-                    self.study.budget
-                ),
-            ));
+        if self.optimiser.method == Method::NelderMead {
+            // a start's first simplex and one move take dims + 2 evaluations,
+            // which each start is given whatever the budget; a mixed space
+            // shares the budget between its combinations, each with its own
+            let per = if mixed { 1 } else { self.variables.len() + 2 };
+            let need = self.optimiser.starts.saturating_mul(per);
+            if need > self.study.budget {
+                return Err(bad(
+                    "optimiser.starts",
+                    self.optimiser.starts,
+                    if per == 1 {
+                        format!(
+                            "must not exceed study.budget ({}): each start needs evaluations of its own",
+                            self.study.budget
+                        )
+                    } else {
+                        format!(
+                            "needs study.budget ({}) of at least {need}: each start's first simplex and one move take {per} evaluations",
+                            self.study.budget
+                        )
+                    },
+                ));
+            }
         }
         if !(self.evaluation.wall_limit_s > 0.0) {
             return Err(bad(
