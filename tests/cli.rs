@@ -373,7 +373,7 @@ fn a_folder_in_the_journal_s_place_is_named() {
             "--out",
             dir.to_str().unwrap(),
             "--budget",
-            "3",
+            "50",
             "--quiet",
         ];
         if resume {
@@ -386,6 +386,94 @@ fn a_folder_in_the_journal_s_place_is_named() {
             "resume {resume}: {err}"
         );
     }
+}
+
+/// `--budget` is checked as `study.budget` is: below what Nelder-Mead's
+/// starts take it is refused, where before the starts overran it (50
+/// evaluations for a budget of 6).
+#[test]
+fn a_budget_override_too_small_for_the_starts_is_refused() {
+    let dir = tmp("budget-override");
+    for b in ["6", "49"] {
+        let (code, _, err) = vamp(&[
+            "optimise",
+            "studies/optimise-controller.toml",
+            "--out",
+            dir.to_str().unwrap(),
+            "--budget",
+            b,
+            "--quiet",
+        ]);
+        assert_eq!(code, 2, "--budget {b}: {err}");
+        assert!(
+            err.contains(&format!("--budget {b}"))
+                && err.contains("optimiser.starts = 10")
+                && err.contains("at least 50"),
+            "{err}"
+        );
+        assert!(!dir.join("journal.jsonl").exists());
+    }
+}
+
+/// A resumed journal's unreadable lines are reported, not skipped in
+/// silence; a line cut short by an interruption is expected and is not.
+#[test]
+fn a_resume_warns_of_corrupt_journal_lines() {
+    let dir = tmp("journal-corrupt");
+    let study = dir.join("study.toml");
+    std::fs::write(
+        &study,
+        std::fs::read_to_string("studies/optimise-controller.toml")
+            .unwrap()
+            .replace("budget = 1000", "budget = 50")
+            .replace(
+                "case = \"inertial-control\"",
+                "case = \"inertial-control\"\nset = [\"simulation.duration=2\"]",
+            ),
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let args = |resume: bool| {
+        let mut a = vec![
+            "optimise".to_string(),
+            study.to_str().unwrap().to_string(),
+            "--out".into(),
+            out.to_str().unwrap().into(),
+            "--quiet".into(),
+        ];
+        if resume {
+            a.push("--resume".into());
+        }
+        a
+    };
+    let run = |resume: bool| {
+        let a = args(resume);
+        vamp(&a.iter().map(String::as_str).collect::<Vec<_>>())
+    };
+    let (code, _, err) = run(false);
+    assert_eq!(code, 0, "{err}");
+    let path = out.join("journal.jsonl");
+    let mut lines: Vec<String> = std::fs::read_to_string(&path)
+        .unwrap()
+        .lines()
+        .map(String::from)
+        .collect();
+    // a torn line alone: no warning
+    lines.insert(2, "{\"key\": \"abc\", \"sco".into());
+    std::fs::write(&path, lines.join("\n") + "\n").unwrap();
+    let (code, _, err) = run(true);
+    assert_eq!(code, 0, "{err}");
+    assert!(!err.contains("could not be read"), "{err}");
+    // two corrupt lines: named, with the journal
+    lines.insert(3, "not json at all".into());
+    lines.insert(5, "{\"key\": 12}".into());
+    std::fs::write(&path, lines.join("\n") + "\n").unwrap();
+    let (code, _, err) = run(true);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        err.contains("warning: 2 line(s) of the journal") && err.contains("journal.jsonl"),
+        "{err}"
+    );
 }
 
 /// A design map records why a point failed, beside its status, as the

@@ -89,6 +89,15 @@ static OPENED: std::sync::Mutex<Opened> = std::sync::Mutex::new(Vec::new());
 
 /// Keep track of a journal's failed appends, to report them at the end.
 pub fn registered<R: Entry>(j: Journal<R>) -> Journal<R> {
+    if j.corrupt_lines() > 0 {
+        // never panic, even when standard error is gone
+        let _ = writeln!(
+            std::io::stderr(),
+            "warning: {} line(s) of the journal {} could not be read as records (neither whole nor cut short by an interruption) and were skipped; their evaluations, if any, will be run again",
+            j.corrupt_lines(),
+            j.path().display()
+        );
+    }
     let entry = (j.path().to_path_buf(), j.write_failures());
     OPENED.lock().expect("journal registry").push(entry);
     j

@@ -156,6 +156,8 @@ pub struct Journal<R = Evaluation> {
     /// Appends that failed (a full disk, say): the evaluations were kept in
     /// memory and used, but a resume would run them again.
     failures: std::sync::Arc<Mutex<Vec<String>>>,
+    /// Lines of the resumed file that were neither a record nor a torn one.
+    corrupt: usize,
 }
 
 impl<R: Entry> Journal<R> {
@@ -164,8 +166,11 @@ impl<R: Entry> Journal<R> {
         use anyhow::Context;
         refuse_non_file(path)?;
         let mut known = HashMap::new();
+        let mut corrupt = 0;
         if resume && path.exists() {
-            for e in Journal::<R>::read(path)? {
+            let (records, skipped) = Journal::<R>::read_counting(path)?;
+            corrupt = skipped;
+            for e in records {
                 known.insert(e.key().to_string(), e);
             }
         } else if path.exists() {
@@ -194,11 +199,26 @@ impl<R: Entry> Journal<R> {
             mode: Mutex::new(Mode::Whole),
             missing: Mutex::new(Vec::new()),
             failures: std::sync::Arc::new(Mutex::new(Vec::new())),
+            corrupt,
         })
+    }
+
+    /// Lines of the resumed file that were skipped as neither a record of
+    /// this kind nor a line torn by an interruption (a hand edit, a disk
+    /// fault): their evaluations, if any, are run again.
+    pub fn corrupt_lines(&self) -> usize {
+        self.corrupt
     }
 
     /// Read every record of a journal file (a torn or foreign line is skipped).
     pub fn read(path: &Path) -> anyhow::Result<Vec<R>> {
+        Self::read_counting(path).map(|(records, _)| records)
+    }
+
+    /// Read every record of a journal file, with the number of lines that
+    /// were neither a record nor torn (cut short by an interruption, which
+    /// a resume expects and ends).
+    pub fn read_counting(path: &Path) -> anyhow::Result<(Vec<R>, usize)> {
         use anyhow::Context;
         refuse_non_file(path)?;
         let reader = BufReader::new(
@@ -206,14 +226,17 @@ impl<R: Entry> Journal<R> {
                 .with_context(|| format!("cannot read the journal {}", path.display()))?,
         );
         let mut out = Vec::new();
+        let mut corrupt = 0;
         for line in reader.lines() {
             let Ok(line) = line else { break };
             // a torn or foreign line is skipped, never fatal
-            if let Ok(e) = serde_json::from_str::<R>(&line) {
-                out.push(e);
+            match serde_json::from_str::<R>(&line) {
+                Ok(e) => out.push(e),
+                Err(e) if e.is_eof() || line.trim().is_empty() => {}
+                Err(_) => corrupt += 1,
             }
         }
-        Ok(out)
+        Ok((out, corrupt))
     }
 
     /// What this process does with a request (see [`Mode`]).
