@@ -476,6 +476,51 @@ fn a_resume_warns_of_corrupt_journal_lines() {
     );
 }
 
+/// A setting the chosen method never reads is named in a note, where
+/// before it was ignored in silence; the shipped study has none.
+#[test]
+fn a_setting_the_method_never_reads_gets_a_note() {
+    let dir = tmp("unused-settings");
+    let text = std::fs::read_to_string("studies/optimise-controller.toml").unwrap();
+    for (extra, words) in [
+        ("", None),
+        (
+            "particles = 30",
+            Some("optimiser.particles = 30 has no effect"),
+        ),
+        (
+            "population = 10",
+            Some("optimiser.population = 10 has no effect"),
+        ),
+    ] {
+        let study = dir.join("study.toml");
+        std::fs::write(
+            &study,
+            text.replace("starts = 10", &format!("starts = 10\n{extra}"))
+                .replace(
+                    "case = \"inertial-control\"",
+                    "case = \"inertial-control\"\nset = [\"simulation.duration=1\"]",
+                ),
+        )
+        .unwrap();
+        let out = dir.join(format!("out{}", extra.len()));
+        let (code, _, err) = vamp(&[
+            "optimise",
+            study.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--budget",
+            "50",
+            "--quiet",
+        ]);
+        assert_eq!(code, 0, "{err}");
+        match words {
+            None => assert!(!err.contains("note: optimiser"), "{err}"),
+            Some(w) => assert!(err.contains(w), "{extra}: {err}"),
+        }
+    }
+}
+
 /// A design map records why a point failed, beside its status, as the
 /// journal does: an arm too short to reach the start is named so.
 #[test]

@@ -49,6 +49,12 @@ pub fn optimise(args: &OptimiseArgs) -> Result<()> {
     if let Some(note) = optimise::gear_margin_note(&spec, &base) {
         eprintln!("{note}");
     }
+    for note in spec
+        .optimiser
+        .unused_settings(spec.is_mixed(), spec.objective.scores.is_some())
+    {
+        eprintln!("{note}");
+    }
     if spec.objective.scores.is_some() {
         return front(&spec, &base, out, args);
     }

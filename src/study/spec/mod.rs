@@ -160,6 +160,14 @@ impl StudySpec {
             .any(|v| v.key.starts_with("controller."))
     }
 
+    /// Whether the space is mixed (a categorical or conditional variable):
+    /// its combinations are then searched one by one (see `study::mixed`).
+    pub fn is_mixed(&self) -> bool {
+        self.variables
+            .iter()
+            .any(|v| v.is_categorical() || v.when.is_some())
+    }
+
     /// The robust mode in force.
     pub fn robust(&self) -> Robust {
         self.objective

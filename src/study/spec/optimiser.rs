@@ -89,6 +89,74 @@ impl Default for Optimiser {
 }
 
 impl Optimiser {
+    /// Settings given a value of their own that the chosen method never
+    /// reads, each as a note for the user (a plain space: in a mixed one a
+    /// combination may run another method). `fronts`: NSGA-II drives the
+    /// study, which reads `population` alone.
+    pub fn unused_settings(&self, mixed: bool, fronts: bool) -> Vec<String> {
+        let mut notes = Vec::new();
+        let method = match self.method {
+            Method::ParticleSwarm => "particle-swarm",
+            Method::NelderMead => "nelder-mead",
+            Method::Brent => "brent",
+            Method::GoldenSection => "golden-section",
+        };
+        let mut unused = |key: &str, value: String, why: String| {
+            notes.push(format!(
+                "note: optimiser.{key} = {value} has no effect: {why}"
+            ));
+        };
+        if fronts {
+            if self.particles != default_particles() {
+                unused(
+                    "particles",
+                    self.particles.to_string(),
+                    "a multi-objective study runs NSGA-II, sized by optimiser.population".into(),
+                );
+            }
+            if self.polish > 0.0 {
+                unused(
+                    "polish",
+                    self.polish.to_string(),
+                    "a multi-objective study runs NSGA-II, which has no polish".into(),
+                );
+            }
+            return notes;
+        }
+        if self.population != default_population() {
+            unused(
+                "population",
+                self.population.to_string(),
+                "it sizes NSGA-II, which runs only for studies with objective.scores".into(),
+            );
+        }
+        if mixed {
+            return notes;
+        }
+        if self.method != Method::ParticleSwarm && self.particles != default_particles() {
+            unused(
+                "particles",
+                self.particles.to_string(),
+                format!("method = \"{method}\" has no swarm"),
+            );
+        }
+        if self.method != Method::NelderMead && self.starts != default_starts() {
+            unused(
+                "starts",
+                self.starts.to_string(),
+                format!("method = \"{method}\" runs from one start (starts are Nelder-Mead's)"),
+            );
+        }
+        if self.method != Method::ParticleSwarm && self.polish > 0.0 {
+            unused(
+                "polish",
+                self.polish.to_string(),
+                format!("it polishes a swarm's best, and method = \"{method}\" has no swarm"),
+            );
+        }
+        notes
+    }
+
     /// Check the settings for a search over `dims` variables.
     pub fn validate(&self, dims: usize) -> Result<(), ConfigError> {
         if matches!(self.method, Method::Brent | Method::GoldenSection) && dims != 1 {

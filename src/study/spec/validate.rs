@@ -129,10 +129,7 @@ impl StudySpec {
                 ));
             }
         }
-        let mixed = self
-            .variables
-            .iter()
-            .any(|v| v.is_categorical() || v.when.is_some());
+        let mixed = self.is_mixed();
         if mixed {
             // each combination's numeric subspace picks its own method (see study::mixed)
             let numeric = self.variables.iter().filter(|v| v.has_range()).count();
