@@ -390,7 +390,8 @@ fn a_folder_in_the_journal_s_place_is_named() {
 
 /// `--budget` is checked as `study.budget` is: below what Nelder-Mead's
 /// starts take it is refused, where before the starts overran it (50
-/// evaluations for a budget of 6).
+/// evaluations for a budget of 6, and a mixed space's 40 starts 320 for a
+/// budget of 100).
 #[test]
 fn a_budget_override_too_small_for_the_starts_is_refused() {
     let dir = tmp("budget-override");
@@ -413,6 +414,24 @@ fn a_budget_override_too_small_for_the_starts_is_refused() {
         );
         assert!(!dir.join("journal.jsonl").exists());
     }
+    // a mixed space: each combination's share must hold its starts
+    let (code, _, err) = vamp(&[
+        "optimise",
+        "studies/rlc-inertial.toml",
+        "--out",
+        dir.to_str().unwrap(),
+        "--budget",
+        "300",
+        "--quiet",
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("optimiser.starts = 40")
+            && err.contains("generator.capacitance = none gets 100")
+            && err.contains("at least 120"),
+        "{err}"
+    );
+    assert!(!dir.join("journal.jsonl").exists());
 }
 
 /// A resumed journal's unreadable lines are reported, not skipped in

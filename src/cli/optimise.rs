@@ -40,7 +40,11 @@ pub fn optimise(args: &OptimiseArgs) -> Result<()> {
         }
         spec.study.budget = b;
         // the budget bounds other settings (Nelder-Mead's starts, the cap)
-        spec.validate()
+        vamp::study::space::Space::new(&spec.variables, &base)
+            .and_then(|space| {
+                spec.validate()?;
+                spec.check_starts_fit(&space)
+            })
             .map_err(|e| anyhow::anyhow!("with --budget {b}: {e}"))?;
     }
     if let Some(s) = args.seed {

@@ -182,3 +182,41 @@ impl StudySpec {
         Ok(())
     }
 }
+
+impl StudySpec {
+    /// Nelder-Mead's starts against a mixed space's budget shares: each
+    /// combination searched on its own gets a share (see
+    /// [`crate::study::mixed::shares`]), and each of its starts takes that
+    /// combination's numeric count plus two evaluations whatever the share,
+    /// so a share below `starts` times that would overrun the budget.
+    pub fn check_starts_fit(&self, space: &crate::study::space::Space) -> Result<(), ConfigError> {
+        if self.objective.scores.is_some()
+            || self.optimiser.method != Method::NelderMead
+            || !self.is_mixed()
+        {
+            return Ok(());
+        }
+        let combos = space.combinations();
+        if combos.len() > self.optimiser.max_combinations {
+            return Ok(()); // one relaxed swarm, no starts
+        }
+        let dims: Vec<usize> = combos.iter().map(|c| space.numeric_dims(c).len()).collect();
+        let shares = crate::study::mixed::shares(&dims, self.study.budget);
+        for ((combo, d), share) in combos.iter().zip(&dims).zip(&shares) {
+            let need = self.optimiser.starts.saturating_mul(d + 2);
+            if *d > 0 && need > *share {
+                return Err(bad(
+                    "optimiser.starts",
+                    self.optimiser.starts,
+                    format!(
+                        "needs a larger study.budget ({}): the combination {} gets {share} evaluations of it, and its starts take at least {need} ({} each)",
+                        self.study.budget,
+                        space.describe_combination(combo),
+                        d + 2
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
