@@ -126,6 +126,14 @@ fn bad_input_gets_a_clear_error_and_no_panic() {
         ),
         (&["--set", "mechanism.pivot_height=2.0"], &["cannot reach"]),
         (
+            &["--set", "beam.youngs_modulus=1e308"],
+            &[
+                "does not move the attachment",
+                "beam.youngs_modulus",
+                "1e300",
+            ],
+        ),
+        (
             &["--set", "generator.resistance=short"],
             &["generator.resistance", "open"],
         ),

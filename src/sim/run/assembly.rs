@@ -86,13 +86,19 @@ fn assemble_as(
         .map(|k| uf[k] / (beam.omega[k] * beam.omega[k]))
         .collect();
     let w_unit: f64 = (0..n).map(|k| u[k] * unit[k]).sum();
-    if w_unit.abs() < 1e-300 {
+    let force = model.initial.w_attach / w_unit;
+    if w_unit.abs() < 1e-300 || !force.is_finite() {
+        let b = &model.beam;
         return Err(SimError::Setup(format!(
-            "initial.force_node = {} does not move the attachment node {}",
-            model.initial.force_node, m.attach_node
+            "initial.force_node = {} does not move the attachment node {}: a unit force there \
+             deflects it by {w_unit:e} m, too little for f64 to scale to initial.w_attach = {} m \
+             (is the beam too stiff? beam.youngs_modulus x beam.second_moment = {:e} N m^2)",
+            model.initial.force_node,
+            m.attach_node,
+            model.initial.w_attach,
+            b.youngs_modulus * b.second_moment
         )));
     }
-    let force = model.initial.w_attach / w_unit;
     let forcing = match model.excitation.kind {
         ExcitationKind::None => None,
         ExcitationKind::Harmonic => {
