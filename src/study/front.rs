@@ -161,12 +161,7 @@ pub fn run<'a>(
             })
             .collect(),
     };
-    // the volume an empty front dominates is nil
-    let hypervolume = if points.is_empty() {
-        0.0
-    } else {
-        pareto::hypervolume(&points, &reference)
-    };
+    let hypervolume = pareto::hypervolume(&points, &reference);
     let knee = pareto::knee(&points).map(|k| front[k]);
     FrontReport {
         ev,

@@ -300,6 +300,10 @@ pub fn hypervolume(points: &[Vec<f64>], reference: &[f64]) -> f64 {
         .iter()
         .filter(|p| p.iter().zip(reference).all(|(x, r)| x < r))
         .collect();
+    // no point dominates anything, whatever the reference
+    if pts.is_empty() {
+        return 0.0;
+    }
     match reference.len() {
         2 => hv2(
             &pts.iter().map(|p| [p[0], p[1]]).collect::<Vec<_>>(),
