@@ -65,8 +65,8 @@ pub fn open_journal(out: &Path, resume: bool) -> Result<Journal> {
 pub fn open_journal_whole(out: &Path, resume: bool) -> Result<Journal> {
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     let path = out.join("journal.jsonl");
-    vamp::study::journal::refuse_non_file(&path)?;
-    if path.exists() && !resume {
+    // a folder in the journal's place is refused by Journal::open
+    if path.is_file() && !resume {
         bail!(
             "{} already holds a study journal: pass --resume to continue it, or choose another --out",
             out.display()

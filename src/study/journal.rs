@@ -342,7 +342,7 @@ pub fn hash(text: &str) -> String {
 
 /// Refuse a journal path that exists and is not a file (a folder, say),
 /// which would otherwise fail with a bare "Is a directory".
-pub fn refuse_non_file(path: &Path) -> anyhow::Result<()> {
+fn refuse_non_file(path: &Path) -> anyhow::Result<()> {
     if path.exists() && !path.is_file() {
         anyhow::bail!(
             "{} is not a file, so it cannot hold the study's journal: remove it or choose another --out",
