@@ -40,11 +40,8 @@ pub fn optimise(args: &OptimiseArgs) -> Result<()> {
         }
         spec.study.budget = b;
         // the budget bounds other settings (Nelder-Mead's starts, the cap)
-        vamp::study::space::Space::new(&spec.variables, &base)
-            .and_then(|space| {
-                spec.validate()?;
-                spec.check_starts_fit(&space)
-            })
+        spec.validate()
+            .and_then(|()| spec.check_against(&base))
             .map_err(|e| anyhow::anyhow!("with --budget {b}: {e}"))?;
     }
     if let Some(s) = args.seed {

@@ -246,7 +246,7 @@ pub fn minimise(
         }
         Method::NelderMead => {
             let starts = op.starts;
-            let share = (budget / starts).max(d + 2);
+            let share = (budget / starts).max(Optimiser::least_per_start(d));
             let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
             let points: Vec<Vec<f64>> = (0..starts)
                 .map(|s| {

@@ -19,8 +19,7 @@ impl StudySpec {
         }
         let model = model.with_overrides(&self.base.set)?;
         model.validate()?;
-        let space = crate::study::space::Space::new(&self.variables, &model)?;
-        self.check_starts_fit(&space)?;
+        self.check_against(&model)?;
         for v in self.variables.iter().filter(|v| v.has_range()) {
             // the middle of the range, spelt as an evaluation spells it
             let mid = v.value(0.5);

@@ -89,18 +89,24 @@ impl Default for Optimiser {
 }
 
 impl Optimiser {
+    /// The least evaluations a Nelder-Mead start takes over `dims`
+    /// variables, whatever its share of the budget: its first simplex and
+    /// one move.
+    pub fn least_per_start(dims: usize) -> usize {
+        dims + 2
+    }
+
     /// Settings given a value of their own that the chosen method never
     /// reads, each as a note for the user (a plain space: in a mixed one a
     /// combination may run another method). `fronts`: NSGA-II drives the
     /// study, which reads `population` alone.
     pub fn unused_settings(&self, mixed: bool, fronts: bool) -> Vec<String> {
         let mut notes = Vec::new();
-        let method = match self.method {
-            Method::ParticleSwarm => "particle-swarm",
-            Method::NelderMead => "nelder-mead",
-            Method::Brent => "brent",
-            Method::GoldenSection => "golden-section",
-        };
+        // the method as a study file spells it
+        let method = serde_json::to_value(self.method)
+            .ok()
+            .and_then(|v| v.as_str().map(String::from))
+            .unwrap_or_default();
         let mut unused = |key: &str, value: String, why: String| {
             notes.push(format!(
                 "note: optimiser.{key} = {value} has no effect: {why}"

@@ -2,7 +2,7 @@
 //! the base model is checked when it is resolved.
 
 use super::objective::{check_amplitude_factors, check_jitter, check_score};
-use super::{validate_variables, Method, Over, Robust, StudySpec};
+use super::{validate_variables, Method, Optimiser, Over, Robust, StudySpec};
 use crate::config::{bad, check_count, ConfigError};
 
 impl StudySpec {
@@ -145,7 +145,11 @@ impl StudySpec {
             // a start's first simplex and one move take dims + 2 evaluations,
             // which each start is given whatever the budget; a mixed space
             // shares the budget between its combinations, each with its own
-            let per = if mixed { 1 } else { self.variables.len() + 2 };
+            let per = if mixed {
+                1
+            } else {
+                Optimiser::least_per_start(self.variables.len())
+            };
             let need = self.optimiser.starts.saturating_mul(per);
             if need > self.study.budget {
                 return Err(bad(
@@ -184,12 +188,19 @@ impl StudySpec {
 }
 
 impl StudySpec {
+    /// The checks that need the base model: every variable a key of it, and
+    /// Nelder-Mead's starts against the budget shares of its combinations.
+    pub fn check_against(&self, base: &crate::config::Model) -> Result<(), ConfigError> {
+        let space = crate::study::space::Space::new(&self.variables, base)?;
+        self.check_starts_fit(&space)
+    }
+
     /// Nelder-Mead's starts against a mixed space's budget shares: each
     /// combination searched on its own gets a share (see
     /// [`crate::study::mixed::shares`]), and each of its starts takes that
     /// combination's numeric count plus two evaluations whatever the share,
     /// so a share below `starts` times that would overrun the budget.
-    pub fn check_starts_fit(&self, space: &crate::study::space::Space) -> Result<(), ConfigError> {
+    fn check_starts_fit(&self, space: &crate::study::space::Space) -> Result<(), ConfigError> {
         if self.objective.scores.is_some()
             || self.optimiser.method != Method::NelderMead
             || !self.is_mixed()
@@ -203,7 +214,8 @@ impl StudySpec {
         let dims: Vec<usize> = combos.iter().map(|c| space.numeric_dims(c).len()).collect();
         let shares = crate::study::mixed::shares(&dims, self.study.budget);
         for ((combo, d), share) in combos.iter().zip(&dims).zip(&shares) {
-            let need = self.optimiser.starts.saturating_mul(d + 2);
+            let per = Optimiser::least_per_start(*d);
+            let need = self.optimiser.starts.saturating_mul(per);
             if *d > 0 && need > *share {
                 return Err(bad(
                     "optimiser.starts",
@@ -212,7 +224,7 @@ impl StudySpec {
                         "needs a larger study.budget ({}): the combination {} gets {share} evaluations of it, and its starts take at least {need} ({} each)",
                         self.study.budget,
                         space.describe_combination(combo),
-                        d + 2
+                        per
                     ),
                 ));
             }
