@@ -99,6 +99,71 @@ fn a_polished_swarm_ends_nearer_the_optimum_within_the_same_budget() {
     );
 }
 
+/// A request: its stream, its number, the point and its cost.
+type Request = (usize, usize, Vec<f64>, f64);
+
+/// Records every request with its stream and number.
+struct Streamed {
+    f: Quadratic,
+    log: std::sync::Mutex<Vec<Request>>,
+}
+
+impl Problem for Streamed {
+    type Input = [f64];
+    type Output = f64;
+
+    fn evaluate(&self, s: usize, q: usize, u: &[f64]) -> f64 {
+        let c = self.f.evaluate(s, q, u);
+        self.log.lock().unwrap().push((s, q, u.to_vec(), c));
+        c
+    }
+}
+
+#[test]
+fn several_swarms_share_the_budget_and_the_first_is_the_single_swarm() {
+    let run = |swarms: usize, budget: usize| {
+        let f = Streamed {
+            f: Quadratic {
+                centre: vec![0.2, 0.9, 0.6],
+            },
+            log: Default::default(),
+        };
+        let op = Optimiser {
+            particles: 6,
+            polish: 0.25,
+            swarms,
+            tolerance: 1e-9,
+            ..Optimiser::default()
+        };
+        let stopped = minimise(&f, 3, &op, budget, 11);
+        let mut log = f.log.into_inner().unwrap();
+        log.sort_by_key(|(s, q, _, _)| (*s, *q));
+        (log, stopped)
+    };
+    let (one, _) = run(1, 60);
+    let (three, stopped) = run(3, 180);
+    assert_eq!(stopped.len(), 6, "{stopped:?}");
+    assert!(stopped[0].starts_with("swarm 1: ") && stopped[5].starts_with("swarm 3: polish"));
+    for i in 0..3 {
+        let n = three.iter().filter(|r| r.0 / 2 == i).count();
+        assert!((40..=60).contains(&n), "swarm {i}: {n} evaluations");
+    }
+    assert!(three.iter().all(|r| r.0 < 6));
+    // the first swarm and its polish are the single swarm, point for point
+    let first: Vec<_> = three.iter().filter(|r| r.0 < 2).cloned().collect();
+    assert_eq!(first, one);
+    // the others are seeded apart: their first generations differ
+    let start = |s: usize| -> Vec<Vec<f64>> {
+        three
+            .iter()
+            .filter(|r| r.0 == s && r.1 < 6)
+            .map(|r| r.2.clone())
+            .collect()
+    };
+    assert_ne!(start(0), start(2));
+    assert_ne!(start(2), start(4));
+}
+
 #[test]
 fn every_optimiser_finds_a_bounded_optimum() {
     // interior optimum
@@ -433,10 +498,26 @@ fn the_same_seed_gives_the_same_best_with_one_and_two_threads() {
             "method = \"nelder-mead\"\nstarts = 2",
         ),
     );
+    let swarms = dir.join("swarms");
+    std::fs::create_dir_all(&swarms).unwrap();
+    // two swarms, each with its polish, run in parallel
+    let swarms = write_study(
+        &swarms,
+        &SMALL
+            .replace("budget = 12", "budget = 40")
+            .replace("particles = 4", "particles = 4\nswarms = 2\npolish = 0.5"),
+    );
+    for study in [&study, &swarms] {
+        same_best_with_one_and_two_threads(study);
+    }
+}
+
+fn same_best_with_one_and_two_threads(study: &Path) {
+    let dir = study.parent().unwrap();
     let mut bests = Vec::new();
     for t in ["1", "2"] {
         let out = dir.join(format!("out{t}"));
-        let (code, _, err) = optimise(&study, &out, &["--threads", t]);
+        let (code, _, err) = optimise(study, &out, &["--threads", t]);
         assert_eq!(code, 0, "{err}");
         // the command lines differ (--threads, --out), nothing else may
         bests.push(common::stable_json(&out.join("best.json"), &["command"]));
@@ -562,6 +643,16 @@ fn bad_study_files_get_clear_errors() {
             "particles = 4",
             "particles = 4\npolish = 0.95",
             &["optimiser.polish", "0.95", "[0, 0.9)"],
+        ),
+        (
+            "particles = 4",
+            "particles = 4\nswarms = 0",
+            &["optimiser.swarms", "0", "at least 1"],
+        ),
+        (
+            "particles = 4",
+            "particles = 4\nswarms = 4",
+            &["optimiser.swarms", "4", "study.budget (12)", "at least 16"],
         ),
         (
             "key = \"generator.resistance\"",

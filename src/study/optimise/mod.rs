@@ -9,8 +9,10 @@
 //!
 //! Budget: each evaluation request is numbered within its stream; a request
 //! past the stream's share of `study.budget` ends that optimiser run.
-//! Particle swarm and the 1-D methods are one stream; Nelder-Mead has one
-//! stream per start with an equal share, and the starts run in parallel.
+//! The 1-D methods are one stream; each of `swarms` particle swarms is one
+//! stream (2i) and its polish another (2i + 1), with an equal share;
+//! Nelder-Mead has one stream per start with an equal share. Swarms and
+//! starts run in parallel.
 //! The request order, and so the result, is the same for any thread count.
 
 mod driver;
@@ -218,31 +220,30 @@ pub fn minimise(
     budget: usize,
     seed: u64,
 ) -> Vec<String> {
-    let ended = |r: Result<String, Error>| match r {
-        Ok(s) => s,
-        Err(e) if e.is::<BudgetSpent>() => "evaluation budget spent".to_string(),
-        Err(e) => format!("optimiser stopped: {e}"),
-    };
     match op.method {
         Method::ParticleSwarm => {
-            let polish = polish_budget(op, d, budget);
-            let stream = Stream::new(ev, 0, budget - polish);
-            let solver = ParticleSwarm::new((vec![0.0; d], vec![1.0; d]), op.particles)
-                .with_rng_generator(Xoshiro256PlusPlus::seed_from_u64(seed));
-            let iters = ((budget - polish) / op.particles) as u64 + 1;
-            let r = Executor::new(&stream, solver)
-                .configure(|s| s.max_iters(iters))
-                .run()
-                .map(|r| format!("{:?}", r.state().termination_status));
-            let mut stopped = vec![ended(r)];
-            if let (true, Some(x0)) = (polish > 0, stream.best_point()) {
-                let local = Stream::new(ev, 1, polish);
-                stopped.push(format!(
-                    "polish: {}",
-                    ended(nelder_mead(&local, x0, POLISH_STEP, op.tolerance))
-                ));
-            }
-            stopped
+            // independent swarms, each on its own streams (2i for the swarm,
+            // 2i + 1 for its polish) with an equal share of the budget, the
+            // first one seeded by `seed` itself so that one swarm is the
+            // plain method
+            let swarms = op.swarms.max(1);
+            (0..swarms)
+                .into_par_iter()
+                .map(|i| {
+                    let share = budget / swarms + usize::from(i < budget % swarms);
+                    let sub_seed = seed.wrapping_add((i as u64).wrapping_mul(SWARM_SEED_STRIDE));
+                    let stopped = swarm(ev, d, op, share, sub_seed, 2 * i);
+                    if swarms == 1 {
+                        stopped
+                    } else {
+                        stopped
+                            .into_iter()
+                            .map(|s| format!("swarm {}: {s}", i + 1))
+                            .collect()
+                    }
+                })
+                .collect::<Vec<_>>()
+                .concat()
         }
         Method::NelderMead => {
             let starts = op.starts;
@@ -287,6 +288,49 @@ pub fn minimise(
             };
             vec![ended(r)]
         }
+    }
+}
+
+/// Seeds of a study's swarms after the first, apart from each other and
+/// from the per-combination seeds of a mixed space.
+const SWARM_SEED_STRIDE: u64 = 0xbf58_476d_1ce4_e5b9;
+
+/// One particle swarm of `budget` evaluations on stream `stream`, its
+/// polish (if any) on `stream + 1`. Returns why each stopped.
+fn swarm(
+    ev: &dyn Problem<Input = [f64], Output = f64>,
+    d: usize,
+    op: &Optimiser,
+    budget: usize,
+    seed: u64,
+    stream: usize,
+) -> Vec<String> {
+    let polish = polish_budget(op, d, budget);
+    let search = Stream::new(ev, stream, budget - polish);
+    let solver = ParticleSwarm::new((vec![0.0; d], vec![1.0; d]), op.particles)
+        .with_rng_generator(Xoshiro256PlusPlus::seed_from_u64(seed));
+    let iters = ((budget - polish) / op.particles) as u64 + 1;
+    let r = Executor::new(&search, solver)
+        .configure(|s| s.max_iters(iters))
+        .run()
+        .map(|r| format!("{:?}", r.state().termination_status));
+    let mut stopped = vec![ended(r)];
+    if let (true, Some(x0)) = (polish > 0, search.best_point()) {
+        let local = Stream::new(ev, stream + 1, polish);
+        stopped.push(format!(
+            "polish: {}",
+            ended(nelder_mead(&local, x0, POLISH_STEP, op.tolerance))
+        ));
+    }
+    stopped
+}
+
+/// Why an optimiser run ended, for the report.
+fn ended(r: Result<String, Error>) -> String {
+    match r {
+        Ok(s) => s,
+        Err(e) if e.is::<BudgetSpent>() => "evaluation budget spent".to_string(),
+        Err(e) => format!("optimiser stopped: {e}"),
     }
 }
 

@@ -30,6 +30,12 @@ pub struct Optimiser {
     /// Nelder-Mead starts.
     #[serde(default = "default_starts")]
     pub starts: usize,
+    /// Particle swarm: independent swarms, each seeded apart with an equal
+    /// share of the budget and its own polish; the best of all is the
+    /// answer. Several swarms guard against one swarm's luck on a
+    /// staircase objective.
+    #[serde(default = "default_swarms", skip_serializing_if = "is_one")]
+    pub swarms: usize,
     /// Convergence tolerance in unit coordinates (Nelder-Mead, Brent, golden section).
     #[serde(default = "default_tolerance")]
     pub tolerance: f64,
@@ -51,6 +57,14 @@ pub struct Optimiser {
 
 fn is_zero(v: &f64) -> bool {
     *v == 0.0
+}
+
+fn is_one(v: &usize) -> bool {
+    *v == 1
+}
+
+fn default_swarms() -> usize {
+    1
 }
 
 fn default_population() -> usize {
@@ -80,6 +94,7 @@ impl Default for Optimiser {
             method: default_method(),
             particles: default_particles(),
             starts: default_starts(),
+            swarms: default_swarms(),
             tolerance: default_tolerance(),
             max_combinations: default_max_combinations(),
             population: default_population(),
@@ -127,6 +142,13 @@ impl Optimiser {
                     "a multi-objective study runs NSGA-II, which has no polish".into(),
                 );
             }
+            if self.swarms != default_swarms() {
+                unused(
+                    "swarms",
+                    self.swarms.to_string(),
+                    "a multi-objective study runs one NSGA-II population".into(),
+                );
+            }
             return notes;
         }
         if self.population != default_population() {
@@ -151,6 +173,13 @@ impl Optimiser {
                 "starts",
                 self.starts.to_string(),
                 format!("method = \"{method}\" runs from one start (starts are Nelder-Mead's)"),
+            );
+        }
+        if self.method != Method::ParticleSwarm && self.swarms != default_swarms() {
+            unused(
+                "swarms",
+                self.swarms.to_string(),
+                format!("method = \"{method}\" has no swarm"),
             );
         }
         if self.method != Method::ParticleSwarm && self.polish > 0.0 {
@@ -183,6 +212,7 @@ impl Optimiser {
             ));
         }
         check_count("optimiser.starts", self.starts, 1)?;
+        check_count("optimiser.swarms", self.swarms, 1)?;
         if !(self.tolerance > 0.0 && self.tolerance < 0.5) {
             return Err(bad(
                 "optimiser.tolerance",

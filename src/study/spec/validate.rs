@@ -141,6 +141,46 @@ impl StudySpec {
         } else {
             self.optimiser.validate(self.variables.len())?;
         }
+        if mixed {
+            // each combination's streams are `c * STREAMS ..` (study::mixed)
+            let streams = crate::study::mixed::STREAMS;
+            if self.optimiser.starts > streams {
+                return Err(bad(
+                    "optimiser.starts",
+                    self.optimiser.starts,
+                    format!("must be at most {streams} in a space with categorical variables"),
+                ));
+            }
+            if 2 * self.optimiser.swarms > streams {
+                return Err(bad(
+                    "optimiser.swarms",
+                    self.optimiser.swarms,
+                    format!(
+                        "must be at most {} in a space with categorical variables",
+                        streams / 2
+                    ),
+                ));
+            }
+        }
+        if self.optimiser.method == Method::ParticleSwarm
+            && self.objective.scores.is_none()
+            && !mixed
+        {
+            let need = self
+                .optimiser
+                .swarms
+                .saturating_mul(self.optimiser.particles);
+            if need > self.study.budget {
+                return Err(bad(
+                    "optimiser.swarms",
+                    self.optimiser.swarms,
+                    format!(
+                        "needs study.budget ({}) of at least {need}: each swarm's first generation takes optimiser.particles ({}) evaluations",
+                        self.study.budget, self.optimiser.particles
+                    ),
+                ));
+            }
+        }
         if self.optimiser.method == Method::NelderMead {
             // a start's first simplex and one move take dims + 2 evaluations,
             // which each start is given whatever the budget; a mixed space
@@ -201,10 +241,13 @@ impl StudySpec {
     /// combination's numeric count plus two evaluations whatever the share,
     /// so a share below `starts` times that would overrun the budget.
     fn check_starts_fit(&self, space: &crate::study::space::Space) -> Result<(), ConfigError> {
-        if self.objective.scores.is_some()
-            || self.optimiser.method != Method::NelderMead
-            || !self.is_mixed()
-        {
+        if self.objective.scores.is_some() || !self.is_mixed() {
+            return Ok(());
+        }
+        if self.optimiser.method == Method::ParticleSwarm {
+            return self.check_swarms_fit(space);
+        }
+        if self.optimiser.method != Method::NelderMead {
             return Ok(());
         }
         let combos = space.combinations();
@@ -225,6 +268,35 @@ impl StudySpec {
                         self.study.budget,
                         space.describe_combination(combo),
                         per
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Several swarms against a mixed space's budget shares: each swarm of a
+    /// combination needs its first generation, `particles` evaluations.
+    fn check_swarms_fit(&self, space: &crate::study::space::Space) -> Result<(), ConfigError> {
+        let op = &self.optimiser;
+        let combos = space.combinations();
+        if op.swarms == 1 || combos.len() > op.max_combinations {
+            return Ok(()); // one swarm, cut short by a small share as ever
+        }
+        let dims: Vec<usize> = combos.iter().map(|c| space.numeric_dims(c).len()).collect();
+        let shares = crate::study::mixed::shares(&dims, self.study.budget);
+        for ((combo, d), share) in combos.iter().zip(&dims).zip(&shares) {
+            let need = op.swarms.saturating_mul(op.particles);
+            // a one-variable combination runs the 1-D method asked for, else a swarm
+            if *d > 0 && need > *share {
+                return Err(bad(
+                    "optimiser.swarms",
+                    op.swarms,
+                    format!(
+                        "needs a larger study.budget ({}): the combination {} gets {share} evaluations of it, and its swarms' first generations take {need} (optimiser.particles = {} each)",
+                        self.study.budget,
+                        space.describe_combination(combo),
+                        op.particles
                     ),
                 ));
             }
