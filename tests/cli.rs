@@ -399,7 +399,7 @@ fn a_folder_in_the_journal_s_place_is_named() {
 /// `--budget` is checked as `study.budget` is: below what Nelder-Mead's
 /// starts take it is refused, where before the starts overran it (50
 /// evaluations for a budget of 6, and a mixed space's 40 starts 320 for a
-/// budget of 100).
+/// budget of 100), and below what several swarms' first generations take.
 #[test]
 fn a_budget_override_too_small_for_the_starts_is_refused() {
     let dir = tmp("budget-override");
@@ -437,6 +437,24 @@ fn a_budget_override_too_small_for_the_starts_is_refused() {
         err.contains("optimiser.starts = 40")
             && err.contains("generator.capacitance = none gets 100")
             && err.contains("at least 120"),
+        "{err}"
+    );
+    assert!(!dir.join("journal.jsonl").exists());
+    // and its share must hold each of its swarms' first generation
+    let (code, _, err) = vamp(&[
+        "optimise",
+        "studies/optimise-inertial.toml",
+        "--out",
+        dir.to_str().unwrap(),
+        "--budget",
+        "200",
+        "--quiet",
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("optimiser.swarms = 4")
+            && err.contains("controller.kind = none gets 66")
+            && err.contains("take 80"),
         "{err}"
     );
     assert!(!dir.join("journal.jsonl").exists());

@@ -162,7 +162,10 @@ impl StudySpec {
                 ));
             }
         }
+        // one swarm runs what the budget allows, as it always has; several
+        // must each get their first generation
         if self.optimiser.method == Method::ParticleSwarm
+            && self.optimiser.swarms > 1
             && self.objective.scores.is_none()
             && !mixed
         {
