@@ -537,6 +537,7 @@ fn a_setting_the_method_never_reads_gets_a_note() {
             "population = 10",
             Some("optimiser.population = 10 has no effect"),
         ),
+        ("swarms = 3", Some("optimiser.swarms = 3 has no effect")),
     ] {
         let study = dir.join("study.toml");
         std::fs::write(

@@ -1,12 +1,12 @@
 //! The committed results/ folders against the code: regenerate each folder
-//! that takes under a minute (the commands of results/README.md) into a
+//! that takes a few minutes at most (the commands of results/README.md) into a
 //! temporary folder and compare its tables, CSVs, JSONs and READMEs with the
 //! committed copy. Excluded: figures (PNG, SVG), wall times, dates, the
 //! provenance fields (revision, fingerprint, command line, versions) and
 //! README lines that report a wall time. Numbers must agree to 1e-9
 //! relative (the last bits may differ between CPUs and maths libraries).
 //!
-//! Ignored by `cargo test` (about a minute on 2 cores); `.ci/check-results`
+//! Ignored by `cargo test` (about eight minutes on 2 cores); `.ci/check-results`
 //! runs it, and so does `.ci/run`.
 
 use std::path::{Path, PathBuf};
