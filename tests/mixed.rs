@@ -534,6 +534,15 @@ fn bad_mixed_variables_get_clear_errors() {
             "[[variable]]\nkey = \"mechanism.l2\"\nmin = 0.21\nmax = 0.23\n[objective]\nscores = [\"decay_rate_energy\", \"no_such_score\"]\nsenses = [\"maximise\", \"minimise\"]",
             &["objective.scores[1]", "no_such_score"],
         ),
+        // a combination's optimiser streams are numbered apart from the next one's
+        (
+            "[[variable]]\nkey = \"controller.kind\"\nchoices = [\"none\", \"range-threshold\"]\n[[variable]]\nkey = \"mechanism.l2\"\nmin = 0.21\nmax = 0.23\n[optimiser]\nmethod = \"nelder-mead\"\nstarts = 1025",
+            &["optimiser.starts", "1025", "at most 1024"],
+        ),
+        (
+            "[[variable]]\nkey = \"controller.kind\"\nchoices = [\"none\", \"range-threshold\"]\n[[variable]]\nkey = \"mechanism.l2\"\nmin = 0.21\nmax = 0.23\n[optimiser]\nswarms = 513",
+            &["optimiser.swarms", "513", "at most 512"],
+        ),
     ];
     for (i, (vars, words)) in cases.iter().enumerate() {
         let text = format!(

@@ -141,17 +141,17 @@ impl StudySpec {
         } else {
             self.optimiser.validate(self.variables.len())?;
         }
-        if mixed {
+        if mixed && self.objective.scores.is_none() {
             // each combination's streams are `c * STREAMS ..` (study::mixed)
             let streams = crate::study::mixed::STREAMS;
-            if self.optimiser.starts > streams {
+            if self.optimiser.method == Method::NelderMead && self.optimiser.starts > streams {
                 return Err(bad(
                     "optimiser.starts",
                     self.optimiser.starts,
                     format!("must be at most {streams} in a space with categorical variables"),
                 ));
             }
-            if 2 * self.optimiser.swarms > streams {
+            if self.optimiser.method != Method::NelderMead && 2 * self.optimiser.swarms > streams {
                 return Err(bad(
                     "optimiser.swarms",
                     self.optimiser.swarms,
@@ -290,7 +290,6 @@ impl StudySpec {
         let shares = crate::study::mixed::shares(&dims, self.study.budget);
         for ((combo, d), share) in combos.iter().zip(&dims).zip(&shares) {
             let need = op.swarms.saturating_mul(op.particles);
-            // a one-variable combination runs the 1-D method asked for, else a swarm
             if *d > 0 && need > *share {
                 return Err(bad(
                     "optimiser.swarms",
