@@ -403,61 +403,47 @@ fn a_folder_in_the_journal_s_place_is_named() {
 #[test]
 fn a_budget_override_too_small_for_the_starts_is_refused() {
     let dir = tmp("budget-override");
-    for b in ["6", "49"] {
+    // the error of `vamp optimise STUDY --budget B`, which must refuse it
+    // before it journals anything
+    let refused = |study: &str, b: &str| -> String {
         let (code, _, err) = vamp(&[
             "optimise",
-            "studies/optimise-controller.toml",
+            study,
             "--out",
             dir.to_str().unwrap(),
             "--budget",
             b,
             "--quiet",
         ]);
-        assert_eq!(code, 2, "--budget {b}: {err}");
+        assert_eq!(code, 2, "{study} --budget {b}: {err}");
+        assert!(!dir.join("journal.jsonl").exists());
+        err
+    };
+    for b in ["6", "49"] {
+        let err = refused("studies/optimise-controller.toml", b);
         assert!(
             err.contains(&format!("--budget {b}"))
                 && err.contains("optimiser.starts = 10")
                 && err.contains("at least 50"),
             "{err}"
         );
-        assert!(!dir.join("journal.jsonl").exists());
     }
     // a mixed space: each combination's share must hold its starts
-    let (code, _, err) = vamp(&[
-        "optimise",
-        "studies/rlc-inertial.toml",
-        "--out",
-        dir.to_str().unwrap(),
-        "--budget",
-        "300",
-        "--quiet",
-    ]);
-    assert_eq!(code, 2, "{err}");
+    let err = refused("studies/rlc-inertial.toml", "300");
     assert!(
         err.contains("optimiser.starts = 40")
             && err.contains("generator.capacitance = none gets 100")
             && err.contains("at least 120"),
         "{err}"
     );
-    assert!(!dir.join("journal.jsonl").exists());
-    // and its share must hold each of its swarms' first generation
-    let (code, _, err) = vamp(&[
-        "optimise",
-        "studies/optimise-inertial.toml",
-        "--out",
-        dir.to_str().unwrap(),
-        "--budget",
-        "200",
-        "--quiet",
-    ]);
-    assert_eq!(code, 2, "{err}");
+    // and each of its swarms' first generation
+    let err = refused("studies/optimise-inertial.toml", "200");
     assert!(
         err.contains("optimiser.swarms = 4")
             && err.contains("controller.kind = none gets 66")
             && err.contains("take 80"),
         "{err}"
     );
-    assert!(!dir.join("journal.jsonl").exists());
 }
 
 /// A resumed journal's unreadable lines are reported, not skipped in
