@@ -98,6 +98,14 @@ method = "nelder-mead"
 starts = 3
 "#;
 
+/// The controller's choice, added to the Nelder-Mead study's space: two
+/// combinations.
+const MIXED_SWARMS: &str = r#"
+[[variable]]
+key = "controller.kind"
+choices = ["none", "range-threshold"]
+"#;
+
 const COMPARE: &str = r#"
 [comparison]
 name = "compare-shards"
@@ -370,6 +378,54 @@ fn nelder_mead_starts_split_into_shards_merge_to_the_single_process_optimum() {
     in_shards(&sh, &args, 2);
     ok_in(&sh, &["merge", "out", "--quiet"]);
     assert_same_reports(&one.join("out"), &sh.join("out"));
+}
+
+/// Each swarm runs whole in one shard with its polish, which starts from
+/// that swarm's best: the merge is the single-process optimum, for several
+/// swarms and for the combinations of a mixed space (one swarm each, or
+/// two).
+#[test]
+fn swarms_split_into_shards_merge_to_the_single_process_optimum() {
+    // the Nelder-Mead study's space, searched by two swarms with their polish
+    let swarms = NELDER_MEAD.replace("budget = 24", "budget = 48").replace(
+        "method = \"nelder-mead\"\nstarts = 3",
+        "particles = 4\nswarms = 2\npolish = 0.5",
+    );
+    assert!(swarms.contains("swarms = 2") && swarms.contains("budget = 48"));
+    let mixed = swarms.replace("[objective]", &format!("{MIXED_SWARMS}\n[objective]"));
+    let mixed_one = mixed.replace("swarms = 2", "swarms = 1");
+    for (name, text, n) in [
+        ("swarms", swarms.clone(), 2),
+        ("mixed-swarms", mixed, 3),
+        ("mixed-one-swarm", mixed_one, 2),
+    ] {
+        let (one, sh) = pair(name, "swarms.toml", &text);
+        let args = ["optimise", "swarms.toml", "--out", "out", "--quiet"];
+        ok_in(&one, &args);
+        in_shards(&sh, &args, n);
+        // every shard simulated a part, none the whole
+        for k in 1..=n {
+            let j = sh.join(format!("out/shards/shard-{k}-of-{n}.jsonl"));
+            let lines = std::fs::read_to_string(&j).unwrap().lines().count();
+            assert!(lines > 0, "{name}: shard {k} simulated nothing");
+        }
+        ok_in(&sh, &["merge", "out", "--quiet"]);
+        assert_same_reports(&one.join("out"), &sh.join("out"));
+    }
+    // one swarm over a plain space is one search, and refuses shards
+    let d = tmp("one-swarm");
+    let s = study(&d, "one.toml", &swarms.replace("swarms = 2", "swarms = 1"));
+    let out = d.join("out");
+    let (code, _, err) = vamp(&[
+        "optimise",
+        s.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--shard",
+        "1/2",
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("cannot be split into shards"), "{err}");
 }
 
 #[test]

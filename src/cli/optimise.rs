@@ -6,9 +6,7 @@
 use super::common::{open_journal, pool, progress, RunArgs};
 use anyhow::{bail, Result};
 use std::path::{Path, PathBuf};
-use vamp::study::journal::ShardBy;
 use vamp::study::optimise;
-use vamp::study::spec::Method;
 use vamp::study::StudySpec;
 use vamp::Model;
 
@@ -59,11 +57,11 @@ pub fn optimise(args: &OptimiseArgs) -> Result<()> {
     if spec.objective.scores.is_some() {
         return front(&spec, &base, out, args);
     }
-    // Nelder-Mead's starts are independent: a shard runs a share of them
-    let journal = if spec.optimiser.method == Method::NelderMead {
-        super::cluster::open_sharded(out, args.run.resume, ShardBy::Stream)?
-    } else {
-        open_journal(out, args.run.resume)?
+    // independent searches (Nelder-Mead's starts, several swarms, the
+    // combinations of a mixed space): a shard runs a share of them
+    let journal = match optimise::shard_division(&spec, &base) {
+        Some(by) => super::cluster::open_sharded(out, args.run.resume, by)?,
+        None => open_journal(out, args.run.resume)?,
     };
     let pool = pool(args.run.threads)?;
     let pb = progress(spec.study.budget, args.run.quiet);

@@ -35,7 +35,14 @@ pub enum ShardBy {
     /// By the design's key: for a fixed sample, grid or band.
     Key,
     /// By optimiser stream: each independent start runs whole in one shard.
+    /// Two starts may ask for the same design (a corner of the box): it is
+    /// then in both shards' journals, the same record twice.
     Stream,
+    /// By optimiser search: each particle swarm with its polish (streams
+    /// 2i and 2i + 1 of a combination), or a combination's other method,
+    /// runs whole in one shard; a design two searches ask for is in both
+    /// shards' journals, as for [`ShardBy::Stream`].
+    Swarm,
     /// By job: each evaluator of a study with several independent searches
     /// (a threshold tuning per mechanism and assumption) runs whole in one
     /// shard. Two jobs may ask for the same design: it is then in both
@@ -70,6 +77,12 @@ impl Shard {
     pub fn owner(by: ShardBy, count: usize, stream: usize, key: &str) -> usize {
         let unit = match by {
             ShardBy::Stream | ShardBy::Job => stream as u64,
+            // swarm i of combination c: c + i, so that the combinations'
+            // first swarms fall in different shards
+            ShardBy::Swarm => {
+                let per = crate::study::mixed::STREAMS;
+                ((stream % per) / 2 + stream / per) as u64
+            }
             // the key is a hex SHA-256: its first 16 digits are uniform
             ShardBy::Key => u64::from_str_radix(key.get(..16).unwrap_or("0"), 16).unwrap_or(0),
         };

@@ -22,7 +22,7 @@ pub const SHARDS: &str = "shards";
 pub const PLAN: &str = "plan.json";
 
 /// The commands whose evaluations can be split into shards, for messages.
-pub const SHARDABLE: &str = "`vamp sensitivity` (oat, morris, sobol), `vamp map`, `vamp frf`, `vamp optimise` with method nelder-mead (by start), `vamp compare` with [reoptimise] (by variant) and `vamp thresholds` (by mechanism and assumption)";
+pub const SHARDABLE: &str = "`vamp sensitivity` (oat, morris, sobol), `vamp map`, `vamp frf`, `vamp optimise` with method nelder-mead (by start), with several swarms or with categorical variables (by swarm), `vamp compare` with [reoptimise] (by variant) and `vamp thresholds` (by mechanism and assumption)";
 
 /// The study command that runs a sharded study file: `kind` (as `vamp slurm
 /// --kind` gives it) when given, else read off the file's tables.
@@ -75,7 +75,7 @@ pub struct Plan {
     pub cwd: PathBuf,
     /// Number of shards.
     pub count: usize,
-    /// "key" or "stream": how evaluations are divided.
+    /// "key", "stream", "swarm", "job" or "variant": how evaluations are divided.
     pub divide_by: String,
     /// SHA-256 of the study file, to refuse a merge after it changed.
     pub study_sha256: Option<String>,
@@ -83,7 +83,7 @@ pub struct Plan {
 
 impl Plan {
     /// The plan of `count` shards of `command` (run from `cwd`), divided
-    /// `divide_by` ("key", "stream", "job" or "variant").
+    /// `divide_by` ("key", "stream", "swarm", "job" or "variant").
     pub fn new(command: Vec<String>, cwd: PathBuf, count: usize, divide_by: &str) -> Plan {
         Plan {
             study_sha256: study_file(&command).and_then(|s| sha_of(&cwd.join(s))),
@@ -124,6 +124,7 @@ impl Plan {
     pub fn by(&self) -> ShardBy {
         match self.divide_by.as_str() {
             "stream" => ShardBy::Stream,
+            "swarm" => ShardBy::Swarm,
             "job" => ShardBy::Job,
             _ => ShardBy::Key,
         }
@@ -145,6 +146,7 @@ pub fn by_name(by: ShardBy) -> &'static str {
     match by {
         ShardBy::Key => "key",
         ShardBy::Stream => "stream",
+        ShardBy::Swarm => "swarm",
         ShardBy::Job => "job",
     }
 }
@@ -193,8 +195,8 @@ pub fn done_marker(out: &Path, index: usize, count: usize) -> PathBuf {
 
 /// The union of the shard journals in `dir` (canonical), each evaluation
 /// once: an error for a shard that left nothing, or for an evaluation that
-/// two shards of a key or stream division both hold (a plan that changed
-/// under the run).
+/// two shards of a key division both hold (a plan that changed under the
+/// run).
 pub fn union(dir: &Path, plan: &Plan) -> Result<Vec<Evaluation>> {
     let shards = dir.join(SHARDS);
     let mut absent = Vec::new();
@@ -228,8 +230,9 @@ pub fn union(dir: &Path, plan: &Plan) -> Result<Vec<Evaluation>> {
                 continue;
             }
             match owner.get(&e.key) {
-                // two jobs may ask for one design: the same record twice
-                Some(_) if plan.by() == ShardBy::Job => {}
+                // two jobs or searches may ask for one design: the same
+                // record twice (a key division gives each design one owner)
+                Some(_) if plan.by() != ShardBy::Key => {}
                 Some(first) => duplicated
                     .entry(e.key.clone())
                     .or_insert_with(|| vec![*first])

@@ -24,6 +24,7 @@ use super::mixed::{MixedSearch, PointCost};
 use super::problem::Problem;
 use super::spec::{Method, Optimiser, StudySpec};
 use crate::config::Model;
+use crate::study::journal::ShardBy;
 use argmin::core::{CostFunction, Error, Executor, SendAlias, SyncAlias};
 use argmin::solver::brent::BrentOpt;
 use argmin::solver::goldensectionsearch::GoldenSectionSearch;
@@ -377,6 +378,32 @@ fn nelder_mead(
                 .run()
                 .map(|r| format!("{:?}", r.state().termination_status))
         })
+}
+
+/// How a study's search divides among shards, if it does: by start for
+/// Nelder-Mead, by search (each swarm with its polish, each combination of
+/// a mixed space searched on its own) where there are several, `None` for
+/// one search, whose evaluations depend on each other's results.
+pub fn shard_division(spec: &StudySpec, base: &Model) -> Option<ShardBy> {
+    let op = &spec.optimiser;
+    if op.method == Method::NelderMead {
+        return Some(ShardBy::Stream);
+    }
+    let combinations = if spec.is_mixed() {
+        super::space::Space::new(&spec.variables, base)
+            .map(|s| s.combinations().len())
+            .unwrap_or(1)
+    } else {
+        1
+    };
+    let per_combination = combinations <= op.max_combinations;
+    let searches = if per_combination { combinations } else { 1 }
+        * if op.method == Method::ParticleSwarm || spec.is_mixed() {
+            op.swarms
+        } else {
+            1
+        };
+    (searches > 1).then_some(ShardBy::Swarm)
 }
 
 /// The best feasible record: least cost, ties to the earliest request.
