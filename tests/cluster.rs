@@ -396,14 +396,15 @@ fn swarms_split_into_shards_merge_to_the_single_process_optimum() {
     let mixed_one = mixed.replace("swarms = 2", "swarms = 1");
     for (name, text, n) in [
         ("swarms", swarms.clone(), 2),
-        ("mixed-swarms", mixed, 3),
+        // four searches in four shards: one each
+        ("mixed-swarms", mixed, 4),
         ("mixed-one-swarm", mixed_one, 2),
     ] {
         let (one, sh) = pair(name, "swarms.toml", &text);
         let args = ["optimise", "swarms.toml", "--out", "out", "--quiet"];
         ok_in(&one, &args);
         in_shards(&sh, &args, n);
-        // every shard simulated a part, none the whole
+        // every shard simulated a part
         for k in 1..=n {
             let j = sh.join(format!("out/shards/shard-{k}-of-{n}.jsonl"));
             let lines = std::fs::read_to_string(&j).unwrap().lines().count();

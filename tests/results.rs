@@ -193,7 +193,7 @@ fn files(dir: &Path, out: &mut Vec<PathBuf>) {
 }
 
 #[test]
-#[ignore = "regenerates the results/ folders (about a minute): run by .ci/check-results"]
+#[ignore = "regenerates the results/ folders (about eight minutes): run by .ci/check-results"]
 fn committed_results_match_the_code() {
     let root = tmp("results");
     let mut report = Vec::new();

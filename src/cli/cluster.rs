@@ -84,7 +84,7 @@ pub fn open_sharded(out: &Path, resume: bool, by: ShardBy) -> Result<Journal> {
             let dir = out.join(SHARDS);
             std::fs::create_dir_all(&dir)
                 .with_context(|| format!("cannot create {}", dir.display()))?;
-            write_plan(out, count, shards::by_name(by))?;
+            write_plan(out, count, &shards::by_name(by))?;
             let shard = Shard { index, count, by };
             let path = dir.join(shard.file_name());
             if path.exists() && !resume {

@@ -38,11 +38,12 @@ pub enum ShardBy {
     /// Two starts may ask for the same design (a corner of the box): it is
     /// then in both shards' journals, the same record twice.
     Stream,
-    /// By optimiser search: each particle swarm with its polish (streams
-    /// 2i and 2i + 1 of a combination), or a combination's other method,
-    /// runs whole in one shard; a design two searches ask for is in both
-    /// shards' journals, as for [`ShardBy::Stream`].
-    Swarm,
+    /// By optimiser search, with this many swarms to a combination: each
+    /// particle swarm with its polish (streams 2i and 2i + 1 of a
+    /// combination), or a combination's other method, runs whole in one
+    /// shard; a design two searches ask for is in both shards' journals, as
+    /// for [`ShardBy::Stream`].
+    Swarm(usize),
     /// By job: each evaluator of a study with several independent searches
     /// (a threshold tuning per mechanism and assumption) runs whole in one
     /// shard. Two jobs may ask for the same design: it is then in both
@@ -77,11 +78,10 @@ impl Shard {
     pub fn owner(by: ShardBy, count: usize, stream: usize, key: &str) -> usize {
         let unit = match by {
             ShardBy::Stream | ShardBy::Job => stream as u64,
-            // swarm i of combination c: c + i, so that the combinations'
-            // first swarms fall in different shards
-            ShardBy::Swarm => {
+            // swarm i of combination c: the searches numbered in turn
+            ShardBy::Swarm(swarms) => {
                 let per = crate::study::mixed::STREAMS;
-                ((stream % per) / 2 + stream / per) as u64
+                ((stream / per) * swarms.max(1) + (stream % per) / 2) as u64
             }
             // the key is a hex SHA-256: its first 16 digits are uniform
             ShardBy::Key => u64::from_str_radix(key.get(..16).unwrap_or("0"), 16).unwrap_or(0),

@@ -75,7 +75,8 @@ pub struct Plan {
     pub cwd: PathBuf,
     /// Number of shards.
     pub count: usize,
-    /// "key", "stream", "swarm", "job" or "variant": how evaluations are divided.
+    /// "key", "stream", "swarm-K" (K swarms to a combination), "job" or
+    /// "variant": how evaluations are divided.
     pub divide_by: String,
     /// SHA-256 of the study file, to refuse a merge after it changed.
     pub study_sha256: Option<String>,
@@ -83,7 +84,7 @@ pub struct Plan {
 
 impl Plan {
     /// The plan of `count` shards of `command` (run from `cwd`), divided
-    /// `divide_by` ("key", "stream", "swarm", "job" or "variant").
+    /// `divide_by` (see [`Plan::divide_by`]).
     pub fn new(command: Vec<String>, cwd: PathBuf, count: usize, divide_by: &str) -> Plan {
         Plan {
             study_sha256: study_file(&command).and_then(|s| sha_of(&cwd.join(s))),
@@ -124,9 +125,11 @@ impl Plan {
     pub fn by(&self) -> ShardBy {
         match self.divide_by.as_str() {
             "stream" => ShardBy::Stream,
-            "swarm" => ShardBy::Swarm,
             "job" => ShardBy::Job,
-            _ => ShardBy::Key,
+            other => match other.strip_prefix("swarm-").map(str::parse) {
+                Some(Ok(swarms)) => ShardBy::Swarm(swarms),
+                _ => ShardBy::Key,
+            },
         }
     }
 }
@@ -142,12 +145,12 @@ fn sha_of(path: &Path) -> Option<String> {
 }
 
 /// How a plan names a division.
-pub fn by_name(by: ShardBy) -> &'static str {
+pub fn by_name(by: ShardBy) -> String {
     match by {
-        ShardBy::Key => "key",
-        ShardBy::Stream => "stream",
-        ShardBy::Swarm => "swarm",
-        ShardBy::Job => "job",
+        ShardBy::Key => "key".into(),
+        ShardBy::Stream => "stream".into(),
+        ShardBy::Swarm(swarms) => format!("swarm-{swarms}"),
+        ShardBy::Job => "job".into(),
     }
 }
 

@@ -403,7 +403,7 @@ pub fn shard_division(spec: &StudySpec, base: &Model) -> Option<ShardBy> {
         } else {
             1
         };
-    (searches > 1).then_some(ShardBy::Swarm)
+    (searches > 1).then_some(ShardBy::Swarm(op.swarms))
 }
 
 /// The best feasible record: least cost, ties to the earliest request.
