@@ -22,7 +22,7 @@ pub const SHARDS: &str = "shards";
 pub const PLAN: &str = "plan.json";
 
 /// The commands whose evaluations can be split into shards, for messages.
-pub const SHARDABLE: &str = "`vamp sensitivity` (oat, morris, sobol), `vamp map`, `vamp frf`, `vamp optimise` with method nelder-mead (by start), with several swarms or with categorical variables (by swarm), `vamp compare` with [reoptimise] (by variant) and `vamp thresholds` (by mechanism and assumption)";
+pub const SHARDABLE: &str = "`vamp sensitivity` (oat, morris, sobol), `vamp map`, `vamp frf`, `vamp optimise` with method nelder-mead (by start), with several swarms or categorical variables searched combination by combination (by swarm), `vamp compare` with [reoptimise] (by variant) and `vamp thresholds` (by mechanism and assumption)";
 
 /// The study command that runs a sharded study file: `kind` (as `vamp slurm
 /// --kind` gives it) when given, else read off the file's tables.

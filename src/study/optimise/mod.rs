@@ -396,13 +396,18 @@ pub fn shard_division(spec: &StudySpec, base: &Model) -> Option<ShardBy> {
     } else {
         1
     };
-    let per_combination = combinations <= op.max_combinations;
-    let searches = if per_combination { combinations } else { 1 }
-        * if op.method == Method::ParticleSwarm || spec.is_mixed() {
-            op.swarms
-        } else {
-            1
-        };
+    // a mixed space's numeric subspaces fall back on swarms (study::mixed)
+    let swarms = if op.method == Method::ParticleSwarm || spec.is_mixed() {
+        op.swarms
+    } else {
+        1
+    };
+    // past max_combinations, one relaxed search over them all
+    let searches = if combinations <= op.max_combinations {
+        combinations * swarms
+    } else {
+        swarms
+    };
     (searches > 1).then_some(ShardBy::Swarm(op.swarms))
 }
 
