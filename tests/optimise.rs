@@ -510,6 +510,25 @@ fn the_same_seed_gives_the_same_best_with_one_and_two_threads() {
     for study in [&study, &swarms] {
         same_best_with_one_and_two_threads(study);
     }
+    // the README gives each swarm's best, the answer the best of them
+    let out = swarms.parent().unwrap().join("out1");
+    let readme = std::fs::read_to_string(out.join("README.md")).unwrap();
+    let line = readme
+        .lines()
+        .find(|l| l.starts_with("The best of each of the 2 swarms"))
+        .unwrap_or_else(|| panic!("no swarms line in\n{readme}"));
+    let list = line.split("draws): ").nth(1).unwrap();
+    let list = list.split(". The answer").next().unwrap();
+    let bests: Vec<f64> = list.split(", ").map(|x| x.parse().unwrap()).collect();
+    let best = json(&out.join("best.json"))["best"]["objective"]
+        .as_f64()
+        .unwrap();
+    assert_eq!(bests.len(), 2, "{line}");
+    let top = bests.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+    assert!(
+        (top - best).abs() <= 1e-3 * best.abs(),
+        "{line}: best {best}"
+    );
 }
 
 fn same_best_with_one_and_two_threads(study: &Path) {

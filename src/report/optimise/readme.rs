@@ -232,6 +232,40 @@ pub fn readme(v: &OptimiseView<'_>) -> String {
             .best_run
             .and_then(|r| crate::study::evaluate::score_of(&r.summary, score))),
     );
+    let swarms = spec.optimiser.swarms;
+    if swarms > 1 && spec.optimiser.method == crate::study::spec::Method::ParticleSwarm {
+        // each search's swarms: a plain space's, or each combination's
+        let searches: Vec<(Option<&str>, usize)> = match &v.combinations {
+            Some(c) if v.strategy.as_deref() == Some("per-combination") => c
+                .iter()
+                .filter(|(cs, _)| cs.dimensions > 0)
+                .map(|(cs, _)| (Some(cs.label.as_str()), cs.first_stream))
+                .collect(),
+            _ => vec![(None, 0)],
+        };
+        let parts: Vec<String> = searches
+            .iter()
+            .map(|(label, first)| {
+                let bests: Vec<String> =
+                    crate::study::optimise::swarm_bests(v.records, *first, swarms)
+                        .iter()
+                        .map(|b| match b {
+                            Some(r) => num(r.eval.objective),
+                            None => "none feasible".into(),
+                        })
+                        .collect();
+                match label {
+                    Some(l) => format!("{l}: {}", bests.join(", ")),
+                    None => bests.join(", "),
+                }
+            })
+            .collect();
+        let _ = writeln!(
+            s,
+            "The best of each of the {swarms} swarms (with its polish; {score}, {u}, on the search's draws): {}. The answer is the best of them; their spread is how much one swarm's answer depends on its seed.\n",
+            parts.join("; ")
+        );
+    }
     let _ = writeln!(s, "![convergence](convergence.png)\n");
     if v.best_run.is_some() {
         let _ = writeln!(s, "The best design's response beside the base design's:\n\n![best against base](best_vs_base.png)\n");

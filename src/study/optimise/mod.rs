@@ -411,6 +411,22 @@ pub fn shard_division(spec: &StudySpec, base: &Model) -> Option<ShardBy> {
     (searches > 1).then_some(ShardBy::Swarm(op.swarms))
 }
 
+/// The best feasible record of each of `swarms` swarms (with its polish)
+/// whose streams start at `first_stream`: how much one swarm's answer
+/// depends on its seed.
+pub fn swarm_bests(records: &[Record], first_stream: usize, swarms: usize) -> Vec<Option<&Record>> {
+    (0..swarms)
+        .map(|i| {
+            let own = first_stream + 2 * i..first_stream + 2 * i + 2;
+            let inside: Vec<&Record> = records.iter().filter(|r| own.contains(&r.stream)).collect();
+            inside
+                .into_iter()
+                .filter(|r| r.eval.feasible)
+                .min_by(|a, b| a.eval.cost.total_cmp(&b.eval.cost))
+        })
+        .collect()
+}
+
 /// The best feasible record: least cost, ties to the earliest request.
 pub fn best(records: &[Record]) -> Option<&Record> {
     records
