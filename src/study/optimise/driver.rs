@@ -206,14 +206,10 @@ impl<'a> Searched<'a> {
                     } else {
                         usize::MAX
                     };
-                    let inside: Vec<Record> = records
-                        .iter()
-                        .filter(|r| r.stream >= lo && r.stream < hi)
-                        .cloned()
-                        .collect();
+                    let inside = records.iter().filter(|r| r.stream >= lo && r.stream < hi);
                     CombinationBest {
                         search: cs.clone(),
-                        best: super::best(&inside).map(|r| r.eval.clone()),
+                        best: super::best(inside).map(|r| r.eval.clone()),
                     }
                 })
                 .collect()

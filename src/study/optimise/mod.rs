@@ -418,19 +418,15 @@ pub fn swarm_bests(records: &[Record], first_stream: usize, swarms: usize) -> Ve
     (0..swarms)
         .map(|i| {
             let own = first_stream + 2 * i..first_stream + 2 * i + 2;
-            let inside: Vec<&Record> = records.iter().filter(|r| own.contains(&r.stream)).collect();
-            inside
-                .into_iter()
-                .filter(|r| r.eval.feasible)
-                .min_by(|a, b| a.eval.cost.total_cmp(&b.eval.cost))
+            best(records.iter().filter(|r| own.contains(&r.stream)))
         })
         .collect()
 }
 
 /// The best feasible record: least cost, ties to the earliest request.
-pub fn best(records: &[Record]) -> Option<&Record> {
+pub fn best<'a>(records: impl IntoIterator<Item = &'a Record>) -> Option<&'a Record> {
     records
-        .iter()
+        .into_iter()
         .filter(|r| r.eval.feasible)
         .min_by(|a, b| a.eval.cost.total_cmp(&b.eval.cost))
 }
