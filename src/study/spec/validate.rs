@@ -232,73 +232,61 @@ impl StudySpec {
 
 impl StudySpec {
     /// The checks that need the base model: every variable a key of it, and
-    /// Nelder-Mead's starts against the budget shares of its combinations.
+    /// the searches (Nelder-Mead's starts, several swarms) against the
+    /// budget shares of its combinations.
     pub fn check_against(&self, base: &crate::config::Model) -> Result<(), ConfigError> {
         let space = crate::study::space::Space::new(&self.variables, base)?;
-        self.check_starts_fit(&space)
+        self.check_searches_fit(&space)
     }
 
-    /// Nelder-Mead's starts against a mixed space's budget shares: each
+    /// Several searches against a mixed space's budget shares: each
     /// combination searched on its own gets a share (see
-    /// [`crate::study::mixed::shares`]), and each of its starts takes that
-    /// combination's numeric count plus two evaluations whatever the share,
-    /// so a share below `starts` times that would overrun the budget.
-    fn check_starts_fit(&self, space: &crate::study::space::Space) -> Result<(), ConfigError> {
+    /// [`crate::study::mixed::shares`]), which must hold the least that each
+    /// of its searches takes: a Nelder-Mead start, the combination's numeric
+    /// count plus two evaluations whatever the share (so a smaller share
+    /// would overrun the budget); one of several swarms, its first
+    /// generation. One swarm runs what its share allows, as it always has.
+    fn check_searches_fit(&self, space: &crate::study::space::Space) -> Result<(), ConfigError> {
+        let op = &self.optimiser;
         if self.objective.scores.is_some() || !self.is_mixed() {
             return Ok(());
         }
-        if self.optimiser.method == Method::ParticleSwarm {
-            return self.check_swarms_fit(space);
-        }
-        if self.optimiser.method != Method::NelderMead {
-            return Ok(());
-        }
-        let combos = space.combinations();
-        if combos.len() > self.optimiser.max_combinations {
-            return Ok(()); // one relaxed swarm, no starts
-        }
-        let dims: Vec<usize> = combos.iter().map(|c| space.numeric_dims(c).len()).collect();
-        let shares = crate::study::mixed::shares(&dims, self.study.budget);
-        for ((combo, d), share) in combos.iter().zip(&dims).zip(&shares) {
-            let per = Optimiser::least_per_start(*d);
-            let need = self.optimiser.starts.saturating_mul(per);
-            if *d > 0 && need > *share {
-                return Err(bad(
-                    "optimiser.starts",
-                    self.optimiser.starts,
-                    format!(
-                        "needs a larger study.budget ({}): the combination {} gets {share} evaluations of it, and its starts take at least {need} ({} each)",
-                        self.study.budget,
-                        space.describe_combination(combo),
-                        per
-                    ),
-                ));
+        // the setting that counts the searches, its value, what each search
+        // of `d` numeric variables takes at least, and all of them in words
+        type Least<'a> = &'a dyn Fn(usize) -> usize;
+        type Takes<'a> = &'a dyn Fn(usize, usize) -> String;
+        let (key, count, least, takes): (&str, usize, Least, Takes) = match op.method {
+            Method::NelderMead => (
+                "starts",
+                op.starts,
+                &Optimiser::least_per_start,
+                &|need, per| format!("its starts take at least {need} ({per} each)"),
+            ),
+            Method::ParticleSwarm if op.swarms > 1 => {
+                ("swarms", op.swarms, &|_| op.particles, &|need, per| {
+                    format!("its swarms' first generations take {need} (optimiser.particles = {per} each)")
+                })
             }
-        }
-        Ok(())
-    }
-
-    /// Several swarms against a mixed space's budget shares: each swarm of a
-    /// combination needs its first generation, `particles` evaluations.
-    fn check_swarms_fit(&self, space: &crate::study::space::Space) -> Result<(), ConfigError> {
-        let op = &self.optimiser;
+            _ => return Ok(()),
+        };
         let combos = space.combinations();
-        if op.swarms == 1 || combos.len() > op.max_combinations {
-            return Ok(()); // one swarm, cut short by a small share as ever
+        if combos.len() > op.max_combinations {
+            return Ok(()); // one relaxed search over them all
         }
         let dims: Vec<usize> = combos.iter().map(|c| space.numeric_dims(c).len()).collect();
         let shares = crate::study::mixed::shares(&dims, self.study.budget);
         for ((combo, d), share) in combos.iter().zip(&dims).zip(&shares) {
-            let need = op.swarms.saturating_mul(op.particles);
+            let per = least(*d);
+            let need = count.saturating_mul(per);
             if *d > 0 && need > *share {
                 return Err(bad(
-                    "optimiser.swarms",
-                    op.swarms,
+                    &format!("optimiser.{key}"),
+                    count,
                     format!(
-                        "needs a larger study.budget ({}): the combination {} gets {share} evaluations of it, and its swarms' first generations take {need} (optimiser.particles = {} each)",
+                        "needs a larger study.budget ({}): the combination {} gets {share} evaluations of it, and {}",
                         self.study.budget,
                         space.describe_combination(combo),
-                        op.particles
+                        takes(need, per),
                     ),
                 ));
             }
