@@ -417,14 +417,20 @@ fn swarms_split_into_shards_merge_to_the_single_process_optimum() {
     let d = tmp("one-swarm");
     let s = study(&d, "one.toml", &swarms.replace("swarms = 2", "swarms = 1"));
     let out = d.join("out");
-    let (code, _, err) = vamp(&[
+    refuses_shards(&[
         "optimise",
         s.to_str().unwrap(),
         "--out",
         out.to_str().unwrap(),
-        "--shard",
-        "1/2",
     ]);
+}
+
+/// `vamp ARGS --shard 1/2` is refused: the study's evaluations depend on
+/// each other's results.
+fn refuses_shards(args: &[&str]) {
+    let mut a = args.to_vec();
+    a.extend(["--shard", "1/2"]);
+    let (code, _, err) = vamp(&a);
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("cannot be split into shards"), "{err}");
 }
@@ -545,16 +551,12 @@ fn a_merge_names_the_shard_that_has_not_run_and_the_evaluations_in_two_shards() 
 fn studies_whose_evaluations_depend_on_each_other_refuse_shards() {
     let d = tmp("refuse");
     let out = d.join("out");
-    let (code, _, err) = vamp(&[
+    refuses_shards(&[
         "calibrate",
         "studies/paper-calibration.toml",
         "--out",
         out.to_str().unwrap(),
-        "--shard",
-        "1/2",
     ]);
-    assert_eq!(code, 2, "{err}");
-    assert!(err.contains("cannot be split into shards"), "{err}");
     for bad in ["0/2", "3/2", "two", "1/0"] {
         let (code, _, err) = vamp(&[
             "map",
