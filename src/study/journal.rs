@@ -80,8 +80,9 @@ impl Shard {
             ShardBy::Stream | ShardBy::Job => stream as u64,
             // swarm i of combination c: the searches numbered in turn
             ShardBy::Swarm(swarms) => {
+                use crate::study::optimise::SWARM_STREAMS;
                 let per = crate::study::mixed::STREAMS;
-                ((stream / per) * swarms.max(1) + (stream % per) / 2) as u64
+                ((stream / per) * swarms.max(1) + (stream % per) / SWARM_STREAMS) as u64
             }
             // the key is a hex SHA-256: its first 16 digits are uniform
             ShardBy::Key => u64::from_str_radix(key.get(..16).unwrap_or("0"), 16).unwrap_or(0),

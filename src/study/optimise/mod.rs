@@ -233,7 +233,7 @@ pub fn minimise(
                 .map(|i| {
                     let share = budget / swarms + usize::from(i < budget % swarms);
                     let sub_seed = seed.wrapping_add((i as u64).wrapping_mul(SWARM_SEED_STRIDE));
-                    let stopped = swarm(ev, d, op, share, sub_seed, 2 * i);
+                    let stopped = swarm(ev, d, op, share, sub_seed, SWARM_STREAMS * i);
                     if swarms == 1 {
                         stopped
                     } else {
@@ -291,6 +291,10 @@ pub fn minimise(
         }
     }
 }
+
+/// Optimiser streams of one swarm: the swarm's (`SWARM_STREAMS * i`) and
+/// its polish's (the next), read back by the reports and the shards.
+pub const SWARM_STREAMS: usize = 2;
 
 /// Seeds of a study's swarms after the first, apart from each other and
 /// from the per-combination seeds of a mixed space.
@@ -417,7 +421,8 @@ pub fn shard_division(spec: &StudySpec, base: &Model) -> Option<ShardBy> {
 pub fn swarm_bests(records: &[Record], first_stream: usize, swarms: usize) -> Vec<Option<&Record>> {
     (0..swarms)
         .map(|i| {
-            let own = first_stream + 2 * i..first_stream + 2 * i + 2;
+            let first = first_stream + SWARM_STREAMS * i;
+            let own = first..first + SWARM_STREAMS;
             best(records.iter().filter(|r| own.contains(&r.stream)))
         })
         .collect()

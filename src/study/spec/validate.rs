@@ -151,13 +151,16 @@ impl StudySpec {
                     format!("must be at most {streams} in a space with categorical variables"),
                 ));
             }
-            if self.optimiser.method != Method::NelderMead && 2 * self.optimiser.swarms > streams {
+            let per_swarm = crate::study::optimise::SWARM_STREAMS;
+            if self.optimiser.method != Method::NelderMead
+                && per_swarm * self.optimiser.swarms > streams
+            {
                 return Err(bad(
                     "optimiser.swarms",
                     self.optimiser.swarms,
                     format!(
                         "must be at most {} in a space with categorical variables",
-                        streams / 2
+                        streams / per_swarm
                     ),
                 ));
             }
