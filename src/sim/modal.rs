@@ -94,8 +94,33 @@ pub fn modal_analysis(model: &Model) -> Result<ModalReport, SimError> {
                 .into(),
         ));
     }
-    // A bounded QR iteration: nalgebra's unbounded one never returns on a
-    // matrix whose scale spans more than f64 can resolve.
+    // Balanced first, so that a huge coupling (k_phi^2 / L_t) does not
+    // swamp the beam's entries; then a bounded QR iteration: nalgebra's
+    // unbounded one never returns on a matrix whose scale spans more than
+    // f64 can resolve.
+    let mut jac = jac;
+    balance(&mut jac);
+    // The QR iteration resolves each eigenvalue to about eps times the
+    // balanced matrix's norm: refuse where that would leave the beam's first
+    // mode less than three digits, instead of printing round-off as modes.
+    let scale = jac.norm() / beam.omega[0];
+    if scale * f64::EPSILON > RESOLVED {
+        let g = &model.generator;
+        return Err(SimError::Setup(format!(
+            "the linear model about the rest state spans more than f64 can resolve: its fastest \
+             dynamics ({:.3e} 1/s) is {:.3e} times the bare beam's first mode ({:.4} rad/s), more than \
+             the {:.1e} at which the beam's modes keep three digits. The fast part is the \
+             generator's: generator.k_phi = {:e} V s/rad sets an electromechanical mode at about \
+             k_phi / sqrt(L_t J), generator.inductance = {:e} H the circuit pole (R_t + R) / L_t; \
+             bring them nearer the defaults (1.0 V s/rad, 0.01 H)",
+            jac.norm(),
+            scale,
+            beam.omega[0],
+            RESOLVED / f64::EPSILON,
+            g.k_phi,
+            g.inductance
+        )));
+    }
     let eig = nalgebra::Schur::try_new(jac, f64::EPSILON, 1000 * jac_dim)
         .ok_or_else(|| {
             SimError::Setup(
@@ -130,6 +155,54 @@ pub fn modal_analysis(model: &Model) -> Result<ModalReport, SimError> {
         dphi2_dw: rates.phi_dot[1],
         added_mass_kg: m0,
     })
+}
+
+/// The largest relative round-off (eps times the balanced Jacobian's norm,
+/// over the beam's first natural frequency) at which `modal_analysis` still
+/// reports modes.
+const RESOLVED: f64 = 1e-3;
+
+/// Balance `a` in place by a diagonal similarity of powers of two (Parlett
+/// and Reinsch's algorithm, as LAPACK's `dgebal` without permutations):
+/// each row and column pair ends with comparable norms, the eigenvalues
+/// are unchanged (the scaling is exact), and the QR iteration no longer
+/// loses the small ones to the round-off of the large entries.
+fn balance(a: &mut DMatrix<f64>) {
+    let n = a.nrows();
+    const RADIX: f64 = 2.0;
+    for _sweep in 0..256 {
+        let mut converged = true;
+        for i in 0..n {
+            let (mut c, mut r) = (0.0, 0.0);
+            for j in (0..n).filter(|&j| j != i) {
+                c += a[(j, i)].abs();
+                r += a[(i, j)].abs();
+            }
+            if c == 0.0 || r == 0.0 || !(c + r).is_finite() {
+                continue;
+            }
+            let s = c + r;
+            let mut f = 1.0;
+            while c < r / RADIX {
+                f *= RADIX;
+                c *= RADIX * RADIX;
+            }
+            while c > r * RADIX {
+                f /= RADIX;
+                c /= RADIX * RADIX;
+            }
+            if (c + r) / f < 0.95 * s {
+                converged = false;
+                for j in 0..n {
+                    a[(i, j)] /= f;
+                    a[(j, i)] *= f;
+                }
+            }
+        }
+        if converged {
+            break;
+        }
+    }
 }
 
 /// The linear steady response to the harmonic force of `model.excitation`
