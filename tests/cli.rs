@@ -128,10 +128,19 @@ fn bad_input_gets_a_clear_error_and_no_panic() {
         (
             &["--set", "beam.youngs_modulus=1e308"],
             &[
-                "does not move the attachment",
-                "beam.youngs_modulus",
-                "1e300",
+                "beam.youngs_modulus = 1e308",
+                "E I / h^3",
+                "f64",
+                "2100000000",
             ],
+        ),
+        (
+            &["--set", "beam.length=1e300"],
+            &["beam.length = 1e300", "E I / h^3", "0.000e0 N/m"],
+        ),
+        (
+            &["--set", "beam.density=1e-300"],
+            &["beam.density = 1e-300", "rho A h"],
         ),
         (
             &["--set", "generator.resistance=short"],

@@ -40,8 +40,17 @@ pub enum ConfigError {
 pub fn bad(key: &str, value: impl fmt::Display, allowed: impl Into<String>) -> ConfigError {
     ConfigError::OutOfRange {
         key: key.to_string(),
-        value: value.to_string(),
+        value: readable(value.to_string()),
         allowed: allowed.into(),
+    }
+}
+
+/// A number's spelling as a person reads it: f64's `Display` writes 1e300
+/// as 301 digits, so a long plain number is given in exponent form.
+fn readable(value: String) -> String {
+    match value.parse::<f64>() {
+        Ok(v) if value.len() > 16 && v.is_finite() => format!("{v:e}"),
+        _ => value,
     }
 }
 
@@ -177,6 +186,7 @@ impl Model {
         positive("beam.second_moment", b.second_moment, "m^4")?;
         positive("beam.density", b.density, "kg/m^3")?;
         positive("beam.youngs_modulus", b.youngs_modulus, "Pa")?;
+        beam_scales(b)?;
         if !(b.damping_ratio.is_finite() && (0.0..1.0).contains(&b.damping_ratio)) {
             return Err(bad(
                 "beam.damping_ratio",
@@ -365,6 +375,76 @@ impl Model {
         Ok(())
     }
 }
+
+/// The beam's element matrices in f64: each element's stiffness (`E I / h`
+/// to `12 E I / h^3`), mass (`rho A h` to `rho A h^3`) and their ratio (the
+/// square of its frequencies, `E I / (rho A h^4)`) must lie within
+/// [`BEAM_SCALE`] of 1, or the modes are lost to overflow. The key named is
+/// the one farthest (in decades) from its default.
+fn beam_scales(b: &sections::BeamConfig) -> Result<(), ConfigError> {
+    let h = b.length / b.elements as f64;
+    let (ei, rho_a) = (b.youngs_modulus * b.second_moment, b.density * b.area);
+    let scales = [
+        ("the stiffness E I / h^3", ei / h.powi(3), "N/m"),
+        ("the stiffness E I / h", ei / h, "N m"),
+        ("the mass rho A h", rho_a * h, "kg"),
+        ("the rotary mass rho A h^3", rho_a * h.powi(3), "kg m^2"),
+        (
+            "the frequency scale E I / (rho A h^4)",
+            ei / (rho_a * h.powi(4)),
+            "1/s^2",
+        ),
+    ];
+    let Some((what, v, unit)) = scales
+        .into_iter()
+        .find(|(_, v, _)| !(v.is_finite() && (1.0 / BEAM_SCALE..=BEAM_SCALE).contains(v)))
+    else {
+        return Ok(());
+    };
+    let d = sections::BeamConfig::default();
+    let keys = [
+        ("beam.length", b.length, d.length, "m"),
+        ("beam.area", b.area, d.area, "m^2"),
+        (
+            "beam.second_moment",
+            b.second_moment,
+            d.second_moment,
+            "m^4",
+        ),
+        ("beam.density", b.density, d.density, "kg/m^3"),
+        (
+            "beam.youngs_modulus",
+            b.youngs_modulus,
+            d.youngs_modulus,
+            "Pa",
+        ),
+    ];
+    let (key, value, _, key_unit) = keys
+        .into_iter()
+        .max_by(|a, b| {
+            (a.1 / a.2)
+                .log10()
+                .abs()
+                .total_cmp(&(b.1 / b.2).log10().abs())
+        })
+        .expect("five keys");
+    Err(bad(
+        key,
+        value,
+        format!(
+            "with beam.elements = {} (elements of h = {h:.3e} m), E I = {ei:.3e} N m^2 and rho A = {rho_a:.3e} kg/m, \
+             {what} of an element is {v:.3e} {unit}, outside the {:e} to {:e} that f64 holds the beam's \
+             modes in; bring {key} (in {key_unit}) nearer its default {}",
+            b.elements,
+            1.0 / BEAM_SCALE,
+            BEAM_SCALE,
+            keys.iter().find(|k| k.0 == key).map_or(0.0, |k| k.2)
+        ),
+    ))
+}
+
+/// The widest scale, either side of 1, of the beam's element matrices.
+const BEAM_SCALE: f64 = 1e100;
 
 fn finite(key: &str, v: f64) -> Result<(), ConfigError> {
     if v.is_finite() {
