@@ -529,6 +529,16 @@ fn the_same_seed_gives_the_same_best_with_one_and_two_threads() {
         (top - best).abs() <= 1e-3 * best.abs(),
         "{line}: best {best}"
     );
+    // and the convergence figure draws each swarm against its own evaluations
+    let svg = std::fs::read_to_string(out.join("convergence.svg")).unwrap();
+    for text in [
+        "swarm 1: best so far",
+        "swarm 2: best so far",
+        "evaluations of the swarm",
+    ] {
+        assert!(svg.contains(text), "convergence.svg lacks `{text}`");
+    }
+    assert!(!svg.contains("swarm 3"));
 }
 
 fn same_best_with_one_and_two_threads(study: &Path) {

@@ -1,21 +1,102 @@
 //! The figures of an optimisation: the best objective against evaluations,
 //! and the best design's run beside the base design's.
 
-use crate::report::plot::{Figure, Line, Panel};
+use crate::report::plot::{colours as palette, Colour, Figure, Line, Panel, Stroke};
 use crate::study::evaluate::Record;
+use crate::study::optimise::SWARM_STREAMS;
 use crate::study::score::unit;
 use crate::study::spec::{Sense, StudySpec};
 use crate::Run;
 
-/// Best feasible objective against evaluations.
-pub fn convergence(spec: &StudySpec, records: &[Record]) -> Figure {
+/// Best feasible objective against evaluations. Where the study runs
+/// several swarms (`searches`, see [`super::swarm_searches`]), each
+/// search is a panel with each swarm's best so far against its own
+/// evaluations, so that the swarms are seen side by side, not one after
+/// another.
+pub fn convergence(
+    spec: &StudySpec,
+    records: &[Record],
+    searches: Option<&[(Option<&str>, usize)]>,
+) -> Figure {
+    let unit = unit(&spec.objective.score);
+    let label = format!("{} ({unit})", spec.objective.score);
+    let title = format!("{}: convergence", spec.study.name);
+    let Some(searches) = searches else {
+        let (px, py, x, y) = best_so_far(spec.objective.sense, records.iter());
+        return Figure::column(
+            &title,
+            vec![Panel::new(
+                "best feasible objective so far",
+                "evaluation",
+                &label,
+                vec![
+                    Line::new(Some("feasible evaluations"), px, py, palette::GREY)
+                        .styled(Stroke::Markers, 2),
+                    Line::new(Some("best so far"), x, y, palette::BLUE),
+                ],
+            )],
+        );
+    };
+    const COLOURS: [Colour; 5] = [
+        palette::BLUE,
+        palette::RED,
+        palette::GREEN,
+        palette::ORANGE,
+        palette::BLACK,
+    ];
+    let panels = searches
+        .iter()
+        .map(|(search, first)| {
+            let mut lines = Vec::new();
+            let (mut all_x, mut all_y) = (Vec::new(), Vec::new());
+            for i in 0..spec.optimiser.swarms {
+                let from = first + SWARM_STREAMS * i;
+                let own = records
+                    .iter()
+                    .filter(|r| (from..from + SWARM_STREAMS).contains(&r.stream));
+                let (px, py, x, y) = best_so_far(spec.objective.sense, own);
+                all_x.extend(px);
+                all_y.extend(py);
+                lines.push(Line::new(
+                    Some(&format!("swarm {}: best so far", i + 1)),
+                    x,
+                    y,
+                    COLOURS[i % COLOURS.len()],
+                ));
+            }
+            lines.insert(
+                0,
+                Line::new(Some("feasible evaluations"), all_x, all_y, palette::GREY)
+                    .styled(Stroke::Markers, 2),
+            );
+            let heading = match search {
+                Some(label) => format!("{label}: each swarm's best feasible objective so far"),
+                None => "each swarm's best feasible objective so far".into(),
+            };
+            Panel::new(
+                &heading,
+                "evaluations of the swarm (with its polish)",
+                &label,
+                lines,
+            )
+        })
+        .collect();
+    Figure::column(&title, panels)
+}
+
+/// The feasible evaluations' objectives (x: 1-based position among
+/// `records`) and the best so far at each position.
+fn best_so_far<'a>(
+    sense: Sense,
+    records: impl Iterator<Item = &'a Record>,
+) -> (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>) {
     let (mut x, mut y, mut px, mut py) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     let mut best: Option<f64> = None;
-    for (i, r) in records.iter().enumerate() {
+    for (i, r) in records.enumerate() {
         if let Some(v) = r.eval.objective {
             px.push((i + 1) as f64);
             py.push(v);
-            best = Some(match (best, spec.objective.sense) {
+            best = Some(match (best, sense) {
                 (None, _) => v,
                 (Some(b), Sense::Maximise) => b.max(v),
                 (Some(b), Sense::Minimise) => b.min(v),
@@ -26,22 +107,7 @@ pub fn convergence(spec: &StudySpec, records: &[Record]) -> Figure {
             y.push(b);
         }
     }
-    let unit = unit(&spec.objective.score);
-    let label = format!("{} ({unit})", spec.objective.score);
-    use crate::report::plot::{colours as palette, Stroke};
-    Figure::column(
-        &format!("{}: convergence", spec.study.name),
-        vec![Panel::new(
-            "best feasible objective so far",
-            "evaluation",
-            &label,
-            vec![
-                Line::new(Some("feasible evaluations"), px, py, palette::GREY)
-                    .styled(Stroke::Markers, 2),
-                Line::new(Some("best so far"), x, y, palette::BLUE),
-            ],
-        )],
-    )
+    (px, py, x, y)
 }
 
 /// The best design's response beside the base design's.

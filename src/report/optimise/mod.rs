@@ -105,7 +105,16 @@ pub fn write(out: &Path, study_file: &Path, r: &OptimiseReport<'_>) -> Result<()
         )?;
         write_figure(out, "best_vs_base", &comparison(&r.base_run, run))?;
     }
-    write_figure(out, "convergence", &convergence(spec, &r.records))?;
+    let searches = swarm_searches(
+        spec,
+        r.combinations.iter().flatten().map(|c| &c.search),
+        r.search.mixed.as_ref().map(|m| m.strategy.as_str()),
+    );
+    write_figure(
+        out,
+        "convergence",
+        &convergence(spec, &r.records, searches.as_deref()),
+    )?;
     files::write_json(&out.join("best.json"), &report, Some(spec.study.seed))?;
     let stats = json!({
         "wall_time_s": r.wall_s,
@@ -139,6 +148,31 @@ pub fn write(out: &Path, study_file: &Path, r: &OptimiseReport<'_>) -> Result<()
         threads: r.threads,
     });
     files::write_atomic(out.join("README.md"), text)
+}
+
+/// The searches that run several particle swarms, each as its label (a
+/// combination's, or none for a plain space) and its first stream; `None`
+/// where the study runs one swarm or another method.
+pub fn swarm_searches<'a>(
+    spec: &crate::study::spec::StudySpec,
+    combinations: impl IntoIterator<Item = &'a crate::study::mixed::CombinationSearch>,
+    strategy: Option<&str>,
+) -> Option<Vec<(Option<&'a str>, usize)>> {
+    let o = &spec.optimiser;
+    if o.swarms <= 1 || o.method != crate::study::spec::Method::ParticleSwarm {
+        return None;
+    }
+    // a plain space's swarms, or each searched combination's
+    let per_combination: Vec<_> = combinations
+        .into_iter()
+        .filter(|cs| strategy == Some("per-combination") && cs.dimensions > 0)
+        .map(|cs| (Some(cs.label.as_str()), cs.first_stream))
+        .collect();
+    Some(if per_combination.is_empty() {
+        vec![(None, 0)]
+    } else {
+        per_combination
+    })
 }
 
 /// What `vamp optimise` prints: the verdict, the counts, the best design.

@@ -233,16 +233,11 @@ pub fn readme(v: &OptimiseView<'_>) -> String {
             .and_then(|r| crate::study::evaluate::score_of(&r.summary, score))),
     );
     let swarms = spec.optimiser.swarms;
-    if swarms > 1 && spec.optimiser.method == crate::study::spec::Method::ParticleSwarm {
-        // each search's swarms: a plain space's, or each combination's
-        let searches: Vec<(Option<&str>, usize)> = match &v.combinations {
-            Some(c) if v.strategy.as_deref() == Some("per-combination") => c
-                .iter()
-                .filter(|(cs, _)| cs.dimensions > 0)
-                .map(|(cs, _)| (Some(cs.label.as_str()), cs.first_stream))
-                .collect(),
-            _ => vec![(None, 0)],
-        };
+    if let Some(searches) = super::swarm_searches(
+        spec,
+        v.combinations.iter().flatten().map(|(cs, _)| cs),
+        v.strategy.as_deref(),
+    ) {
         let parts: Vec<String> = searches
             .iter()
             .map(|(label, first)| {
