@@ -124,7 +124,10 @@ fn bad_input_gets_a_clear_error_and_no_panic() {
             &["--set", "mechanism.l2=0.1"],
             &["cannot reach", "mechanism.l2"],
         ),
-        (&["--set", "mechanism.pivot_height=2.0"], &["cannot reach"]),
+        (
+            &["--set", "mechanism.pivot_height=2.0"],
+            &["cannot reach", "mechanism.pivot_height = 2 m"],
+        ),
         (
             &["--set", "beam.youngs_modulus=1e308"],
             &[

@@ -134,8 +134,13 @@ fn assemble_as(
     let placement = transmission.place([x_a, w0], m.l2).map_err(|_| {
         let r = transmission.reach([x_a, w0]);
         SimError::Setup(format!(
-            "the arms cannot reach the initial position: |P - O| = {r:.6} m at initial.w_attach = {w0:.6} m, \
+            "the arms cannot reach the initial position: |P - O| = {r:.6} m from the pivot O \
+             (mechanism.pivot_height = {} m, mechanism.pivot_offset = {} m) to the attachment P \
+             (mechanism.attach_node = {} at x = {x_a:.6} m, initial.w_attach = {w0:.6} m), \
              but mechanism.l1 = {:.6} m and mechanism.l2 = {:.6} m reach only [{:.6}, {:.6}] m",
+            m.pivot_height,
+            m.pivot_offset,
+            m.attach_node,
             m.l1,
             m.l2,
             (m.l1 - m.l2).abs(),
