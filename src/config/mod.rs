@@ -46,10 +46,13 @@ pub fn bad(key: &str, value: impl fmt::Display, allowed: impl Into<String>) -> C
 }
 
 /// A number's spelling as a person reads it: f64's `Display` writes 1e300
-/// as 301 digits, so a long plain number is given in exponent form.
+/// as 301 digits, so a number far from 1 is given in exponent form (and
+/// 0.30000000000000004 is left as it is).
 fn readable(value: String) -> String {
     match value.parse::<f64>() {
-        Ok(v) if value.len() > 16 && v.is_finite() => format!("{v:e}"),
+        Ok(v) if v.is_finite() && v != 0.0 && !(1e-5..1e15).contains(&v.abs()) => {
+            format!("{v:e}")
+        }
         _ => value,
     }
 }
@@ -506,5 +509,25 @@ mod tests {
         assert_eq!(m.number("beam.elements"), Some(10.0));
         let e = m.with_number("beam.lenght", 1.0).unwrap_err().to_string();
         assert!(e.contains("beam.lenght"), "{e}");
+    }
+
+    #[test]
+    fn an_error_spells_a_far_off_number_in_exponent_form_only() {
+        for (v, shown) in [
+            (1e300, "1e300"),
+            (-2.5e-40, "-2.5e-40"),
+            (0.1 + 0.2, "0.30000000000000004"),
+            (12.5, "12.5"),
+            (0.0, "0"),
+        ] {
+            let e = bad("beam.length", v, "").to_string();
+            assert!(
+                e.starts_with(&format!("beam.length = {shown}:")),
+                "{v}: {e}"
+            );
+        }
+        assert!(bad("generator.resistance", "short", "")
+            .to_string()
+            .contains("= short"));
     }
 }

@@ -108,7 +108,7 @@ pub fn modal_analysis(model: &Model) -> Result<ModalReport, SimError> {
         let g = &model.generator;
         return Err(SimError::Setup(format!(
             "the linear model about the rest state spans more than f64 can resolve: its fastest \
-             dynamics ({:.3e} 1/s) is {:.3e} times the bare beam's first mode ({:.4} rad/s), more than \
+             dynamics (the balanced Jacobian's norm, {:.3e} 1/s) is {:.3e} times the bare beam's first mode ({:.4} rad/s), more than \
              the {:.1e} at which the beam's modes keep three digits. The fast part is the \
              generator's: generator.k_phi = {:e} V s/rad sets an electromechanical mode at about \
              k_phi / sqrt(L_t J), generator.inductance = {:e} H the circuit pole (R_t + R) / L_t; \
