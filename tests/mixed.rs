@@ -411,6 +411,21 @@ fn a_mixed_study_round_trips_through_journal_and_best_toml_and_is_deterministic(
     // 4 combinations: (none | threshold) x (open | range)
     let best: serde_json::Value = serde_json::from_str(&read(&one, "best.json")).unwrap();
     assert_eq!(best["combinations"].as_array().unwrap().len(), 4);
+    // the convergence figure: a panel for each combination searched on its own
+    assert_eq!(best["search"]["strategy"], "per-combination");
+    let svg = read(&one, "convergence.svg");
+    for c in best["combinations"].as_array().unwrap() {
+        let heading = format!(
+            "{}: best feasible objective so far",
+            c["label"].as_str().unwrap()
+        );
+        let searched = c["dimensions"].as_u64().unwrap() > 0;
+        assert_eq!(
+            svg.contains(&heading),
+            searched,
+            "`{heading}` in convergence.svg"
+        );
+    }
     // choices, integers and inactive variables as a person reads them
     let csv = read(&one, "evaluations.csv");
     assert!(csv.lines().skip(1).any(|l| l.contains(",open,")), "{csv}");

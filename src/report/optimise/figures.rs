@@ -3,16 +3,18 @@
 
 use crate::report::plot::{colours as palette, Colour, Figure, Line, Panel, Stroke};
 use crate::study::evaluate::Record;
+use crate::study::mixed::STREAMS;
 use crate::study::optimise::SWARM_STREAMS;
 use crate::study::score::unit;
-use crate::study::spec::{Sense, StudySpec};
+use crate::study::spec::{Method, Sense, StudySpec};
 use crate::Run;
 
 /// Best feasible objective against evaluations. Where the study runs
-/// several swarms (`searches`, see [`super::swarm_searches`]), each
-/// search is a panel with each swarm's best so far against its own
-/// evaluations, so that the swarms are seen side by side, not one after
-/// another.
+/// several searches (`searches`: each combination of a mixed space searched
+/// on its own, or a plain space's several swarms, as labels and first
+/// streams), each is a panel, and with several swarms each swarm's best so
+/// far is drawn against its own evaluations, so that the searches are seen
+/// side by side, not one after another.
 pub fn convergence(
     spec: &StudySpec,
     records: &[Record],
@@ -44,12 +46,38 @@ pub fn convergence(
         palette::ORANGE,
         palette::BLACK,
     ];
+    let o = &spec.optimiser;
+    let swarms = if o.method == Method::ParticleSwarm && o.swarms > 1 {
+        o.swarms
+    } else {
+        0
+    };
     let panels = searches
         .iter()
         .map(|(search, first)| {
+            if swarms == 0 {
+                // one search: every stream of its combination
+                let own = records
+                    .iter()
+                    .filter(|r| (*first..first + STREAMS).contains(&r.stream));
+                let (px, py, x, y) = best_so_far(spec.objective.sense, own);
+                return Panel::new(
+                    &format!(
+                        "{}: best feasible objective so far",
+                        search.unwrap_or("the search")
+                    ),
+                    "evaluations of the search",
+                    &label,
+                    vec![
+                        Line::new(Some("feasible evaluations"), px, py, palette::GREY)
+                            .styled(Stroke::Markers, 2),
+                        Line::new(Some("best so far"), x, y, palette::BLUE),
+                    ],
+                );
+            }
             let mut lines = Vec::new();
             let (mut all_x, mut all_y) = (Vec::new(), Vec::new());
-            for i in 0..spec.optimiser.swarms {
+            for i in 0..swarms {
                 let from = first + SWARM_STREAMS * i;
                 let own = records
                     .iter()

@@ -105,15 +105,14 @@ pub fn write(out: &Path, study_file: &Path, r: &OptimiseReport<'_>) -> Result<()
         )?;
         write_figure(out, "best_vs_base", &comparison(&r.base_run, run))?;
     }
-    let searches = swarm_searches(
-        spec,
-        r.combinations.iter().flatten().map(|c| &c.search),
-        r.search.mixed.as_ref().map(|m| m.strategy.as_str()),
-    );
+    let strategy = r.search.mixed.as_ref().map(|m| m.strategy.as_str());
+    let combinations = || r.combinations.iter().flatten().map(|c| &c.search);
+    let panels = swarm_searches(spec, combinations(), strategy)
+        .or_else(|| Some(searched_combinations(combinations(), strategy)).filter(|c| c.len() > 1));
     write_figure(
         out,
         "convergence",
-        &convergence(spec, &r.records, searches.as_deref()),
+        &convergence(spec, &r.records, panels.as_deref()),
     )?;
     files::write_json(&out.join("best.json"), &report, Some(spec.study.seed))?;
     let stats = json!({
@@ -163,16 +162,25 @@ pub fn swarm_searches<'a>(
         return None;
     }
     // a plain space's swarms, or each searched combination's
-    let per_combination: Vec<_> = combinations
-        .into_iter()
-        .filter(|cs| strategy == Some("per-combination") && cs.dimensions > 0)
-        .map(|cs| (Some(cs.label.as_str()), cs.first_stream))
-        .collect();
+    let per_combination = searched_combinations(combinations, strategy);
     Some(if per_combination.is_empty() {
         vec![(None, 0)]
     } else {
         per_combination
     })
+}
+
+/// The combinations of a mixed space searched each on its own, as their
+/// labels and first streams (none for another strategy or a plain space).
+fn searched_combinations<'a>(
+    combinations: impl IntoIterator<Item = &'a crate::study::mixed::CombinationSearch>,
+    strategy: Option<&str>,
+) -> Vec<(Option<&'a str>, usize)> {
+    combinations
+        .into_iter()
+        .filter(|cs| strategy == Some("per-combination") && cs.dimensions > 0)
+        .map(|cs| (Some(cs.label.as_str()), cs.first_stream))
+        .collect()
 }
 
 /// What `vamp optimise` prints: the verdict, the counts, the best design.
