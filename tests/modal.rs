@@ -129,3 +129,38 @@ fn an_overflowing_coupling_is_refused_not_a_hang() {
     assert!(err.contains("generator.k_phi"), "{err}");
     assert!(err.contains("not finite"), "{err}");
 }
+
+#[test]
+fn a_generator_coupling_beyond_f64_is_refused_not_printed_as_round_off() {
+    // a stiff coupling locks the generator: the low modes converge as k_phi
+    // grows, as long as f64 resolves them beside the fast electromechanical mode
+    let low = |k: &str| {
+        let r = modal_analysis(
+            &case("inertial-resistor")
+                .unwrap()
+                .with_overrides(&[format!("generator.k_phi={k}")])
+                .unwrap(),
+        );
+        r.map(|r| r.damped[..3].to_vec())
+    };
+    // (converged to 1e-8 by k_phi = 1e6; at 1e12 round-off reaches 1e-6)
+    let (near, far) = (low("1e6").unwrap(), low("1e12").unwrap());
+    for (a, b) in near.iter().zip(&far) {
+        close(
+            b.freq_hz,
+            a.freq_hz,
+            1e-5 * a.freq_hz,
+            "locked-generator mode",
+        );
+        close(b.damping_ratio, a.damping_ratio, 1e-5, "its damping ratio");
+    }
+    // beyond, QR's round-off (eps times the Jacobian's norm) exceeds the
+    // beam's modes: spurious unstable poles came out before
+    for k in ["1e14", "1e30"] {
+        let err = low(k).unwrap_err().to_string();
+        assert!(
+            err.contains("generator.k_phi") && err.contains("f64"),
+            "k_phi = {k}: {err}"
+        );
+    }
+}
