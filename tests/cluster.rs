@@ -372,12 +372,16 @@ fn a_design_map_in_four_shards_merges_to_the_single_process_map() {
 
 #[test]
 fn nelder_mead_starts_split_into_shards_merge_to_the_single_process_optimum() {
-    let (one, sh) = pair("nm", "nm.toml", NELDER_MEAD);
-    let args = ["optimise", "nm.toml", "--out", "out", "--quiet"];
-    ok_in(&one, &args);
-    in_shards(&sh, &args, 2);
-    ok_in(&sh, &["merge", "out", "--quiet"]);
-    assert_same_reports(&one.join("out"), &sh.join("out"));
+    // with the answer refined after the merge, as after the single search
+    let refined = NELDER_MEAD.replace("starts = 3", "starts = 3\nrefine = true");
+    for (name, text) in [("nm", NELDER_MEAD.to_string()), ("nm-refined", refined)] {
+        let (one, sh) = pair(name, "nm.toml", &text);
+        let args = ["optimise", "nm.toml", "--out", "out", "--quiet"];
+        ok_in(&one, &args);
+        in_shards(&sh, &args, 2);
+        ok_in(&sh, &["merge", "out", "--quiet"]);
+        assert_same_reports(&one.join("out"), &sh.join("out"));
+    }
 }
 
 /// Each swarm runs whole in one shard with its polish, which starts from

@@ -1093,3 +1093,86 @@ fn a_baseline_is_judged_on_the_same_ensemble_as_the_design_it_is() {
     assert!(!guarded_base.feasible && !guarded_set.feasible);
     assert_eq!(guarded_base.reason, guarded_set.reason);
 }
+
+#[test]
+fn a_refined_answer_is_not_beaten_by_one_variable_tuned_alone() {
+    let dir = tmp("refine");
+    // one generation of four particles: a search that stops short
+    let plain = write_study(&dir, &SMALL.replace("budget = 12", "budget = 4"));
+    let refined_dir = dir.join("refined");
+    std::fs::create_dir_all(&refined_dir).unwrap();
+    let refined = write_study(
+        &refined_dir,
+        &SMALL
+            .replace("budget = 12", "budget = 4")
+            .replace("particles = 4", "particles = 4\nrefine = true"),
+    );
+    let (a_out, b_out) = (dir.join("plain"), refined_dir.join("out1"));
+    let (code, _, err) = optimise(&plain, &a_out, &[]);
+    assert_eq!(code, 0, "{err}");
+    same_best_with_one_and_two_threads(&refined);
+    let objective = |out: &Path| {
+        json(&out.join("best.json"))["best"]["objective"]
+            .as_f64()
+            .unwrap()
+    };
+    let (a, b) = (objective(&a_out), objective(&b_out));
+    // the refinement starts from the search's answer, keeps a move only
+    // where it gains, and here gains (the threshold at its lower bound)
+    assert!(b > a, "refined {b}, the search's {a}");
+    let csv = std::fs::read_to_string(b_out.join("evaluations.csv")).unwrap();
+    let refine_stream = vamp::study::optimise::refine::REFINE_STREAM;
+    let moves = csv
+        .lines()
+        .skip(1)
+        .filter(|l| l.split(',').next().unwrap().parse::<usize>().unwrap() >= refine_stream)
+        .count();
+    assert!(moves >= 13, "{moves} refinement evaluations");
+    // a resume answers the refinement from the journal too
+    let _ = resume_simulating_nothing(&refined, &b_out);
+    // the refined design as the base of a copy: no variable tuned alone
+    // from it (the copy's baselines) beats it, and the base scores it
+    // as the refined study did
+    let best = json(&b_out.join("best.json"));
+    let sets: Vec<String> = best["best"]["variables"]
+        .as_object()
+        .unwrap()
+        .iter()
+        .map(|(k, v)| format!("\"{k}={v}\""))
+        .collect();
+    let check_dir = dir.join("check");
+    std::fs::create_dir_all(&check_dir).unwrap();
+    let check = write_study(
+        &check_dir,
+        &SMALL.replace(
+            "set = [\"simulation.duration=3\"]",
+            &format!("set = [\"simulation.duration=3\", {}]", sets.join(", ")),
+        ),
+    );
+    let out = check_dir.join("out");
+    let (code, _, err) = optimise(&check, &out, &[]);
+    assert_eq!(code, 0, "{err}");
+    for baseline in json(&out.join("best.json"))["baselines"]
+        .as_array()
+        .unwrap()
+    {
+        let e = &baseline["evaluation"];
+        let Some(v) = e["objective"].as_f64() else {
+            continue;
+        };
+        if baseline["kind"] == "base" {
+            assert!(
+                (v - b).abs() <= 1e-12 * b.abs(),
+                "the base scores {v}, the refined study {b}"
+            );
+        }
+        if baseline["kind"] != "alone" {
+            continue; // the controller off is no move of a variable
+        }
+        assert!(
+            v <= b * (1.0 + 1e-12),
+            "{} ({v}) beats the refined answer ({b})",
+            baseline["label"]
+        );
+    }
+}

@@ -16,6 +16,7 @@
 //! The request order, and so the result, is the same for any thread count.
 
 mod driver;
+pub mod refine;
 
 pub use driver::{search, CombinationBest, OptimiseReport, Searched};
 

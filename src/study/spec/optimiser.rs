@@ -53,6 +53,16 @@ pub struct Optimiser {
     /// swarm.
     #[serde(default, skip_serializing_if = "is_zero")]
     pub polish: f64,
+    /// After the search, tune each numeric variable alone from the best
+    /// design, in sweeps until none gains (see
+    /// [`crate::study::optimise::refine`]); its evaluations lie outside
+    /// the budget. Single-objective studies.
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub refine: bool,
+}
+
+fn is_false(v: &bool) -> bool {
+    !*v
 }
 
 fn is_zero(v: &f64) -> bool {
@@ -99,6 +109,7 @@ impl Default for Optimiser {
             max_combinations: default_max_combinations(),
             population: default_population(),
             polish: 0.0,
+            refine: false,
         }
     }
 }
@@ -140,6 +151,13 @@ impl Optimiser {
                     "polish",
                     self.polish.to_string(),
                     "a multi-objective study runs NSGA-II, which has no polish".into(),
+                );
+            }
+            if self.refine {
+                unused(
+                    "refine",
+                    "true".into(),
+                    "a multi-objective study's answer is its front, not one design".into(),
                 );
             }
             if self.swarms != default_swarms() {
