@@ -1,8 +1,9 @@
 //! The refinement of a search's answer (`optimiser.refine`): each numeric
 //! variable tuned alone from the best design, the others held there, in
-//! sweeps until none gains. On a staircase objective a search can stop
-//! where one variable moved alone still gains; refined, the answer meets
-//! the check that one parameter tuned alone cannot beat it.
+//! sweeps until one gains nothing (at most [`MAX_SWEEPS`]). On a
+//! staircase objective a search can stop where one variable moved alone
+//! still gains; refined, the answer is no longer left there (as far as
+//! this 1-D search sees, and unless every sweep gains).
 //!
 //! Each variable's move is [`crate::study::baselines::alone`]'s grid and
 //! golden section on a stream of its own ([`REFINE_STREAM`] on), so the
