@@ -23,44 +23,43 @@ pub fn convergence(
     let unit = unit(&spec.objective.score);
     let label = format!("{} ({unit})", spec.objective.score);
     let title = format!("{}: convergence", spec.study.name);
+    let sense = spec.objective.sense;
     let Some(searches) = searches else {
-        let (px, py, x, y) = best_so_far(spec.objective.sense, records.iter());
+        let lines = search_lines(
+            sense,
+            vec![("best so far".into(), records.iter().collect())],
+        );
         return Figure::column(
             &title,
             vec![Panel::new(
                 "best feasible objective so far",
                 "evaluation",
                 &label,
-                vec![
-                    Line::new(Some("feasible evaluations"), px, py, palette::GREY)
-                        .styled(Stroke::Markers, 2),
-                    Line::new(Some("best so far"), x, y, palette::BLUE),
-                ],
+                lines,
             )],
         );
     };
-    const COLOURS: [Colour; 5] = [
-        palette::BLUE,
-        palette::RED,
-        palette::GREEN,
-        palette::ORANGE,
-        palette::BLACK,
-    ];
     let o = &spec.optimiser;
     let swarms = if o.method == Method::ParticleSwarm && o.swarms > 1 {
         o.swarms
     } else {
         0
     };
+    let within = |streams: std::ops::Range<usize>| {
+        records
+            .iter()
+            .filter(|r| streams.contains(&r.stream))
+            .collect::<Vec<_>>()
+    };
     let panels = searches
         .iter()
         .map(|(search, first)| {
             if swarms == 0 {
                 // one search: every stream of its combination
-                let own = records
-                    .iter()
-                    .filter(|r| (*first..first + STREAMS).contains(&r.stream));
-                let (px, py, x, y) = best_so_far(spec.objective.sense, own);
+                let lines = search_lines(
+                    sense,
+                    vec![("best so far".into(), within(*first..first + STREAMS))],
+                );
                 return Panel::new(
                     &format!(
                         "{}: best feasible objective so far",
@@ -68,35 +67,18 @@ pub fn convergence(
                     ),
                     "evaluations of the search",
                     &label,
-                    vec![
-                        Line::new(Some("feasible evaluations"), px, py, palette::GREY)
-                            .styled(Stroke::Markers, 2),
-                        Line::new(Some("best so far"), x, y, palette::BLUE),
-                    ],
+                    lines,
                 );
             }
-            let mut lines = Vec::new();
-            let (mut all_x, mut all_y) = (Vec::new(), Vec::new());
-            for i in 0..swarms {
-                let from = first + SWARM_STREAMS * i;
-                let own = records
-                    .iter()
-                    .filter(|r| (from..from + SWARM_STREAMS).contains(&r.stream));
-                let (px, py, x, y) = best_so_far(spec.objective.sense, own);
-                all_x.extend(px);
-                all_y.extend(py);
-                lines.push(Line::new(
-                    Some(&format!("swarm {}: best so far", i + 1)),
-                    x,
-                    y,
-                    COLOURS[i % COLOURS.len()],
-                ));
-            }
-            lines.insert(
-                0,
-                Line::new(Some("feasible evaluations"), all_x, all_y, palette::GREY)
-                    .styled(Stroke::Markers, 2),
-            );
+            let groups = (0..swarms)
+                .map(|i| {
+                    let from = first + SWARM_STREAMS * i;
+                    (
+                        format!("swarm {}: best so far", i + 1),
+                        within(from..from + SWARM_STREAMS),
+                    )
+                })
+                .collect();
             let heading = match search {
                 Some(label) => format!("{label}: each swarm's best feasible objective so far"),
                 None => "each swarm's best feasible objective so far".into(),
@@ -105,11 +87,38 @@ pub fn convergence(
                 &heading,
                 "evaluations of the swarm (with its polish)",
                 &label,
-                lines,
+                search_lines(sense, groups),
             )
         })
         .collect();
     Figure::column(&title, panels)
+}
+
+/// A panel's lines for searches drawn side by side, each against its own
+/// evaluations: every feasible evaluation as a marker, then each search's
+/// best so far under its label.
+fn search_lines(sense: Sense, groups: Vec<(String, Vec<&Record>)>) -> Vec<Line> {
+    const COLOURS: [Colour; 5] = [
+        palette::BLUE,
+        palette::RED,
+        palette::GREEN,
+        palette::ORANGE,
+        palette::BLACK,
+    ];
+    let (mut all_x, mut all_y) = (Vec::new(), Vec::new());
+    let mut lines = Vec::new();
+    for (k, (name, own)) in groups.into_iter().enumerate() {
+        let (px, py, x, y) = best_so_far(sense, own.into_iter());
+        all_x.extend(px);
+        all_y.extend(py);
+        lines.push(Line::new(Some(&name), x, y, COLOURS[k % COLOURS.len()]));
+    }
+    lines.insert(
+        0,
+        Line::new(Some("feasible evaluations"), all_x, all_y, palette::GREY)
+            .styled(Stroke::Markers, 2),
+    );
+    lines
 }
 
 /// The feasible evaluations' objectives (x: 1-based position among
