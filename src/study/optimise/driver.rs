@@ -117,14 +117,15 @@ impl<'a> Searched<'a> {
             journal,
         } = self;
         let spec = ev.spec;
+        let mut records = ev.records();
         // the answer refined one variable at a time, where the study asks
         if spec.optimiser.refine {
-            if let Some(b) = best(&ev.records()).cloned() {
+            if let Some(b) = best(&records).cloned() {
                 progress.set_message("refinement".into());
                 super::refine::refine(&ev, &b);
+                records = ev.records();
             }
         }
-        let records = ev.records();
         progress.set_message("baselines".into());
         let bev = Evaluator::new(spec, ev.base.clone(), journal).with_observer(|_: &Record| {
             progress.inc_length(1);

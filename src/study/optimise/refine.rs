@@ -11,7 +11,7 @@
 //! and run once after the shards of a split study are merged. Its
 //! evaluations lie outside the search's budget, as the baselines' do.
 
-use crate::study::baselines::{alone, ALONE_BUDGET, BASELINE_STREAM};
+use crate::study::baselines::{alone, BASELINE_STREAM};
 use crate::study::evaluate::{Evaluator, Record};
 use crate::study::space::Level;
 
@@ -23,12 +23,11 @@ pub const MAX_SWEEPS: usize = 3;
 
 /// Refine `best` (a record of `ev`'s search) by sweeps of one variable
 /// at a time; the moves are `ev`'s records, so the study's best record
-/// afterwards is the refined design. Returns the evaluations it made.
-pub fn refine(ev: &Evaluator<'_>, best: &Record) -> usize {
+/// afterwards is the refined design.
+pub fn refine(ev: &Evaluator<'_>, best: &Record) {
     let vars = &ev.spec.variables;
     let mut point = Evaluator::point_of(&best.eval);
     let mut cost = best.eval.cost;
-    let mut made = 0;
     for sweep in 0..MAX_SWEEPS {
         let mut gained = false;
         for (i, v) in vars.iter().enumerate() {
@@ -42,7 +41,6 @@ pub fn refine(ev: &Evaluator<'_>, best: &Record) -> usize {
                 q
             };
             let (u, e) = alone(|seq, u| ev.evaluate_point(stream, seq, &at(u)));
-            made += ALONE_BUDGET;
             if e.feasible && e.cost < cost {
                 point = at(u);
                 cost = e.cost;
@@ -53,5 +51,4 @@ pub fn refine(ev: &Evaluator<'_>, best: &Record) -> usize {
             break;
         }
     }
-    made
 }
