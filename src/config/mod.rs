@@ -422,7 +422,7 @@ fn beam_scales(b: &sections::BeamConfig) -> Result<(), ConfigError> {
             "Pa",
         ),
     ];
-    let (key, value, _, key_unit) = keys
+    let (key, value, default, key_unit) = keys
         .into_iter()
         .max_by(|a, b| {
             (a.1 / a.2)
@@ -441,7 +441,7 @@ fn beam_scales(b: &sections::BeamConfig) -> Result<(), ConfigError> {
             b.elements,
             1.0 / BEAM_SCALE,
             BEAM_SCALE,
-            keys.iter().find(|k| k.0 == key).map_or(0.0, |k| k.2)
+            default
         ),
     ))
 }

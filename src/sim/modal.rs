@@ -103,7 +103,8 @@ pub fn modal_analysis(model: &Model) -> Result<ModalReport, SimError> {
     // The QR iteration resolves each eigenvalue to about eps times the
     // balanced matrix's norm: refuse where that would leave the beam's first
     // mode less than three digits, instead of printing round-off as modes.
-    let scale = jac.norm() / beam.omega[0];
+    let norm = jac.norm();
+    let scale = norm / beam.omega[0];
     if scale * f64::EPSILON > RESOLVED {
         let g = &model.generator;
         return Err(SimError::Setup(format!(
@@ -113,7 +114,7 @@ pub fn modal_analysis(model: &Model) -> Result<ModalReport, SimError> {
              generator's: generator.k_phi = {:e} V s/rad sets an electromechanical mode at about \
              k_phi / sqrt(L_t J), generator.inductance = {:e} H the circuit pole (R_t + R) / L_t; \
              bring them nearer the defaults (1.0 V s/rad, 0.01 H)",
-            jac.norm(),
+            norm,
             scale,
             beam.omega[0],
             RESOLVED / f64::EPSILON,
