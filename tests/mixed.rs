@@ -882,3 +882,95 @@ fn a_front_without_a_feasible_design_is_empty_not_nan() {
     assert!(readme.contains("the front is empty"), "{readme}");
     assert!(!readme.contains("NaN"), "{readme}");
 }
+
+#[test]
+fn a_refined_mixed_study_carries_each_combinations_best_into_the_others() {
+    use vamp::study::optimise::refine::{MAX_SWEEPS, REFINE_STREAM, START_STREAMS};
+    let dir = tmp("mixed-refine");
+    let study = write(
+        &dir,
+        "mixed.toml",
+        &MIXED.replace("particles = 4", "particles = 4\nrefine = true"),
+    );
+    let run = |out: &Path, threads: &str, resume: bool| {
+        run_into(&["optimise", study.to_str().unwrap()], out, threads, resume)
+    };
+    let (one, two) = (dir.join("one"), dir.join("two"));
+    run(&one, "1", false);
+    run(&two, "2", false);
+    let read = |d: &Path, f: &str| std::fs::read_to_string(d.join(f)).unwrap();
+    assert_eq!(
+        strip_times(&read(&one, "evaluations.csv")),
+        strip_times(&read(&two, "evaluations.csv"))
+    );
+    let best: serde_json::Value = serde_json::from_str(&read(&one, "best.json")).unwrap();
+    let answer = best["best"]["objective"].as_f64().unwrap();
+    // each combination's search best, as the report gives it
+    let bests: Vec<&serde_json::Map<String, serde_json::Value>> = best["combinations"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter_map(|c| c["best"]["variables"].as_object())
+        .collect();
+    for c in best["combinations"].as_array().unwrap() {
+        if let Some(v) = c["best"]["objective"].as_f64() {
+            assert!(
+                v <= answer,
+                "{} scores {v} above the answer {answer}",
+                c["label"]
+            );
+        }
+    }
+    // every carried design (the first evaluation of a start's carried
+    // streams) takes each number it shares with some other combination's
+    // best from that best, and keeps its own combination
+    let csv = read(&one, "evaluations.csv");
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let vars = [
+        "controller.kind",
+        "generator.resistance",
+        "controller.threshold",
+        "initial.force_node",
+    ];
+    let own = MAX_SWEEPS * vars.len();
+    let mut carried = 0;
+    for l in lines {
+        let f: Vec<&str> = l.split(',').collect();
+        let stream: usize = f[0].parse().unwrap();
+        if stream < REFINE_STREAM || (stream - REFINE_STREAM) % START_STREAMS != own {
+            continue;
+        }
+        carried += 1;
+        let at = |key: &str| f[header.iter().position(|h| *h == key).unwrap()];
+        let number = |s: &str| s.parse::<f64>().ok();
+        let from_some_best = bests.iter().any(|b| {
+            let mut shared = 0;
+            let agrees =
+                vars.iter().all(
+                    |k| match (number(at(k)), b.get(*k).and_then(|v| v.as_f64())) {
+                        (Some(x), Some(y)) => {
+                            shared += 1;
+                            x == y
+                        }
+                        _ => true,
+                    },
+                );
+            let other = b.get("controller.kind").and_then(|v| v.as_str())
+                != Some(at("controller.kind"))
+                || b.get("generator.resistance")
+                    .and_then(|v| v.as_str())
+                    .is_some()
+                    != at("generator.resistance").parse::<f64>().is_err();
+            agrees && shared > 0 && other
+        });
+        assert!(
+            from_some_best,
+            "carried design {l} takes its numbers from no other combination's best"
+        );
+    }
+    assert!(carried > 0, "no carried design in\n{csv}");
+    // a resume answers the refinement from the journal too
+    let resumed = run(&one, "2", true);
+    assert!(resumed.contains(" 0 simulations)"), "{resumed}");
+}

@@ -120,11 +120,9 @@ impl<'a> Searched<'a> {
         let mut records = ev.records();
         // the answer refined one variable at a time, where the study asks
         if spec.optimiser.refine {
-            if let Some(b) = best(&records).cloned() {
-                progress.set_message("refinement".into());
-                super::refine::refine(&ev, &b);
-                records = ev.records();
-            }
+            progress.set_message("refinement".into());
+            super::refine::refine(&ev);
+            records = ev.records();
         }
         progress.set_message("baselines".into());
         let bev = Evaluator::new(spec, ev.base.clone(), journal).with_observer(|_: &Record| {

@@ -1,9 +1,22 @@
 //! The refinement of a search's answer (`optimiser.refine`): each numeric
-//! variable tuned alone from the best design, the others held there, in
-//! sweeps until one gains nothing (at most [`MAX_SWEEPS`]). On a
-//! staircase objective a search can stop where one variable moved alone
-//! still gains; refined, the answer is no longer left there (as far as
-//! this 1-D search sees, and unless every sweep gains).
+//! variable tuned alone from a design, the others held there, in sweeps
+//! until one gains nothing (at most [`MAX_SWEEPS`]). On a staircase
+//! objective a search can stop where one variable moved alone still
+//! gains; refined, the answer is no longer left there (as far as this 1-D
+//! search sees, and unless every sweep gains).
+//!
+//! In a space with categorical variables the refinement starts from more
+//! than the best design ([`starts`]): from each combination's best, and
+//! from each combination's best carried into every other combination,
+//! the numbers they share taken from it. That is the move an engineer
+//! makes by hand: switch the controller on at the best uncontrolled
+//! design, tune the controller for it, then tune everything. So a carried
+//! design's own numbers (those the other combination does not have) are
+//! first searched with the carried ones held (the study's method, with
+//! one search's share of the combination's budget: [`carried_budget`]),
+//! and the sweeps start from the best of that. The combinations' searches
+//! run apart and settle in basins of their own; the carried design can
+//! lie in one that the other combination's search never found.
 //!
 //! Each variable's move is [`crate::study::baselines::alone`]'s grid and
 //! golden section on a stream of its own ([`REFINE_STREAM`] on), so the
@@ -11,39 +24,250 @@
 //! and run once after the shards of a split study are merged. Its
 //! evaluations lie outside the search's budget, as the baselines' do.
 
+use super::minimise;
 use crate::study::baselines::{alone, BASELINE_STREAM};
 use crate::study::evaluate::{Evaluator, Record};
-use crate::study::space::Level;
+use crate::study::mixed::shares;
+use crate::study::problem::Problem;
+use crate::study::space::{Level, Point};
+use crate::study::spec::{Method, Optimiser};
+use rayon::prelude::*;
+use std::sync::Mutex;
 
 /// First stream of the refinement's records (after the baselines').
 pub const REFINE_STREAM: usize = BASELINE_STREAM + (1 << 20);
 
+/// Streams of one start: its sweeps (one stream per sweep and variable),
+/// the carried design's own evaluation, then the carried search's.
+pub const START_STREAMS: usize = 1 << 12;
+
 /// The most sweeps over the variables.
 pub const MAX_SWEEPS: usize = 3;
 
-/// Refine `best` (a record of `ev`'s search) by sweeps of one variable
-/// at a time; the moves are `ev`'s records, so the study's best record
-/// afterwards is the refined design.
-pub fn refine(ev: &Evaluator<'_>, best: &Record) {
+/// Where a refinement starts.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Start {
+    pub point: Point,
+    /// Its cost where a search record holds it; `None` for a carried
+    /// design, which is evaluated first.
+    pub cost: Option<f64>,
+    /// A carried design's numbers taken from the other combination, held
+    /// while its own are searched (empty for a combination's own best).
+    pub held: Vec<usize>,
+}
+
+/// The refinement's starts from the search's `records`: the best feasible
+/// design first; then, in a space with categorical variables, each other
+/// combination's best, and each combination's best carried into every
+/// other combination that has a best (its numbers where both have them,
+/// the rest the other's best), in the order of
+/// [`crate::study::space::Space::combinations`]. Repeats are dropped.
+pub fn starts(ev: &Evaluator<'_>, records: &[Record]) -> Vec<Start> {
+    let Some(best) = super::best(records) else {
+        return Vec::new();
+    };
+    let mut out = vec![Start {
+        point: Evaluator::point_of(&best.eval),
+        cost: Some(best.eval.cost),
+        held: Vec::new(),
+    }];
+    if ev.space.is_plain() {
+        return out;
+    }
+    let bests: Vec<(Point, f64)> = ev
+        .space
+        .combinations()
+        .iter()
+        .filter_map(|combo| {
+            let inside = records
+                .iter()
+                .filter(|r| &ev.space.combination_of(&Evaluator::point_of(&r.eval)) == combo);
+            super::best(inside).map(|r| (Evaluator::point_of(&r.eval), r.eval.cost))
+        })
+        .collect();
+    let mut push = |s: Start| {
+        if !out.iter().any(|o| o.point == s.point) {
+            out.push(s);
+        }
+    };
+    for (p, cost) in &bests {
+        push(Start {
+            point: p.clone(),
+            cost: Some(*cost),
+            held: Vec::new(),
+        });
+    }
+    for (target, _) in &bests {
+        for (source, _) in &bests {
+            if source == target {
+                continue;
+            }
+            let held: Vec<usize> = (0..target.values.len())
+                .filter(|&i| target.levels[i] == Level::Number && source.levels[i] == Level::Number)
+                .collect();
+            let mut p = target.clone();
+            for &i in &held {
+                p.values[i] = source.values[i];
+            }
+            push(Start {
+                point: p,
+                cost: None,
+                held,
+            });
+        }
+    }
+    out
+}
+
+/// The budget of a carried design's search: one search's share (a swarm,
+/// or a Nelder-Mead start) of its combination's share of `study.budget`.
+pub fn carried_budget(ev: &Evaluator<'_>, point: &Point) -> usize {
+    let combos = ev.space.combinations();
+    let dims: Vec<usize> = combos
+        .iter()
+        .map(|c| ev.space.numeric_dims(c).len())
+        .collect();
+    let share = shares(&dims, ev.spec.study.budget);
+    let combo = ev.space.combination_of(point);
+    let c = combos.iter().position(|x| *x == combo).unwrap_or(0);
+    let op = &ev.spec.optimiser;
+    let searches = match op.method {
+        Method::ParticleSwarm => op.swarms.max(1),
+        Method::NelderMead => op.starts.max(1),
+        _ => 1,
+    };
+    share[c] / searches
+}
+
+/// Refine from each of [`starts`] of `ev`'s search records; the moves
+/// are `ev`'s records, so the study's best record afterwards is the best
+/// refined design. The starts climb in parallel, each on streams of its own.
+pub fn refine(ev: &Evaluator<'_>) {
+    let records = ev.records();
+    let starts = starts(ev, &records);
+    starts
+        .par_iter()
+        .enumerate()
+        .for_each(|(k, s)| climb(ev, k, s));
+}
+
+/// A design found on the way: whether it is feasible, its cost and its
+/// request tag, in the order that ranks them (feasible first, then the
+/// least cost, then the earliest request, so that no thread count changes
+/// which is kept), and the design.
+type Found = ((bool, f64, usize, usize), Point);
+
+/// Whether a design of cost `c` (feasible `f`) replaces the current one:
+/// a feasible design is left only for a cheaper feasible one, an
+/// infeasible one for any feasible one or a smaller violation.
+fn replaces(c: f64, f: bool, cost: f64, feasible: bool) -> bool {
+    if feasible {
+        f && c < cost
+    } else {
+        f || c < cost
+    }
+}
+
+/// A design's variables `own` at unit coordinates, the rest held at
+/// `point`'s values, on streams from `first`; it keeps the best it saw.
+struct Held<'a, 'e> {
+    ev: &'a Evaluator<'e>,
+    point: &'a Point,
+    own: &'a [usize],
+    first: usize,
+    best: Mutex<Option<Found>>,
+}
+
+impl Held<'_, '_> {
+    fn at(&self, unit: &[f64]) -> Point {
+        let mut q = self.point.clone();
+        for (&i, &u) in self.own.iter().zip(unit) {
+            q.values[i] = self.ev.spec.variables[i].value(u);
+        }
+        q
+    }
+}
+
+impl Problem for Held<'_, '_> {
+    type Input = [f64];
+    type Output = f64;
+
+    fn evaluate(&self, stream: usize, seq: usize, unit: &[f64]) -> f64 {
+        let q = self.at(unit);
+        let e = self.ev.evaluate_point(self.first + stream, seq, &q);
+        let rank = (!e.feasible, e.cost, stream, seq);
+        let mut best = self.best.lock().expect("held lock");
+        let better = best.as_ref().is_none_or(|(r, _)| {
+            let order = rank.0.cmp(&r.0).then(rank.1.total_cmp(&r.1));
+            order.then((rank.2, rank.3).cmp(&(r.2, r.3))).is_lt()
+        });
+        if better {
+            *best = Some((rank, q));
+        }
+        e.cost
+    }
+}
+
+/// Refine start number `k`: a carried design's own numbers searched
+/// first, then sweeps of one variable at a time.
+fn climb(ev: &Evaluator<'_>, k: usize, start: &Start) {
     let vars = &ev.spec.variables;
-    let mut point = Evaluator::point_of(&best.eval);
-    let mut cost = best.eval.cost;
+    let first = REFINE_STREAM + k * START_STREAMS;
+    let mut point = start.point.clone();
+    let (mut cost, mut feasible) = match start.cost {
+        Some(c) => (c, true),
+        None => {
+            let e = ev.evaluate_point(first + MAX_SWEEPS * vars.len(), 0, &point);
+            (e.cost, e.feasible)
+        }
+    };
+    let own: Vec<usize> = (0..vars.len())
+        .filter(|&i| {
+            point.levels[i] == Level::Number && vars[i].has_range() && !start.held.contains(&i)
+        })
+        .collect();
+    if start.cost.is_none() && !own.is_empty() {
+        let held = Held {
+            ev,
+            point: &point,
+            own: &own,
+            first: first + MAX_SWEEPS * vars.len() + 1,
+            best: Mutex::new(None),
+        };
+        let op = Optimiser {
+            swarms: 1,
+            starts: 1,
+            ..ev.spec.optimiser.clone()
+        };
+        let budget = carried_budget(ev, &point);
+        let seed = ev
+            .spec
+            .study
+            .seed
+            .wrapping_add((k as u64).wrapping_mul(CARRIED_SEED_STRIDE));
+        minimise(&held, own.len(), &op, budget, seed);
+        if let Some(((infeasible, c, _, _), q)) = held.best.into_inner().expect("held lock") {
+            if replaces(c, !infeasible, cost, feasible) {
+                (point, cost, feasible) = (q, c, !infeasible);
+            }
+        }
+    }
     for sweep in 0..MAX_SWEEPS {
         let mut gained = false;
         for (i, v) in vars.iter().enumerate() {
             if point.levels[i] != Level::Number || !v.has_range() {
                 continue;
             }
-            let stream = REFINE_STREAM + sweep * vars.len() + i;
+            let stream = first + sweep * vars.len() + i;
             let at = |u: f64| {
                 let mut q = point.clone();
                 q.values[i] = v.value(u);
                 q
             };
             let (u, e) = alone(|seq, u| ev.evaluate_point(stream, seq, &at(u)));
-            if e.feasible && e.cost < cost {
+            if replaces(e.cost, e.feasible, cost, feasible) {
                 point = at(u);
-                cost = e.cost;
+                (cost, feasible) = (e.cost, e.feasible);
                 gained = true;
             }
         }
@@ -52,3 +276,7 @@ pub fn refine(ev: &Evaluator<'_>, best: &Record) {
         }
     }
 }
+
+/// Seeds of the carried searches, apart from the swarms' and the
+/// combinations' (see [`super::minimise`] and [`crate::study::mixed`]).
+const CARRIED_SEED_STRIDE: u64 = 0x94d0_49bb_1331_11eb;

@@ -54,7 +54,9 @@ pub struct Optimiser {
     #[serde(default, skip_serializing_if = "is_zero")]
     pub polish: f64,
     /// After the search, tune each numeric variable alone from the best
-    /// design, in sweeps until none gains (see
+    /// design (and, with categorical variables, from each combination's
+    /// best and each best carried into the other combinations), in sweeps
+    /// until none gains (see
     /// [`crate::study::optimise::refine`]); its evaluations lie outside
     /// the budget. Single-objective studies.
     #[serde(default, skip_serializing_if = "is_false")]
