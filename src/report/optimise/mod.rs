@@ -40,6 +40,9 @@ pub fn write(out: &Path, study_file: &Path, r: &OptimiseReport<'_>) -> Result<()
         },
         "baselines": r.baselines,
     });
+    if let Some(c) = &r.refinement {
+        report["refinement"] = json!(c);
+    }
     if let Some(c) = &r.combinations {
         report["combinations"] = json!(c
             .iter()
@@ -115,6 +118,13 @@ pub fn write(out: &Path, study_file: &Path, r: &OptimiseReport<'_>) -> Result<()
         &convergence(spec, &r.records, panels.as_deref()),
     )?;
     files::write_json(&out.join("best.json"), &report, Some(spec.study.seed))?;
+    // the search's own evaluations over its wall time (the refinement's
+    // come after it)
+    let searched = r
+        .records
+        .iter()
+        .filter(|x| x.stream < crate::study::optimise::refine::REFINE_STREAM && !x.reused)
+        .count();
     let stats = json!({
         "wall_time_s": r.wall_s,
         "search_wall_time_s": r.search_wall_s,
@@ -122,7 +132,7 @@ pub fn write(out: &Path, study_file: &Path, r: &OptimiseReport<'_>) -> Result<()
         "evaluations": r.records.len(),
         "reused": r.reused,
         "simulations_run": r.simulations,
-        "evaluations_per_s": (r.records.len() - r.reused) as f64 / r.search_wall_s,
+        "evaluations_per_s": searched as f64 / r.search_wall_s,
     });
     files::write_json(&out.join("run.json"), &stats, Some(spec.study.seed))?;
     let text = readme(&OptimiseView {
@@ -132,6 +142,7 @@ pub fn write(out: &Path, study_file: &Path, r: &OptimiseReport<'_>) -> Result<()
         records: &r.records,
         best: r.best.as_ref().map(|b| &b.eval),
         baselines: &r.baselines,
+        refinement: r.refinement.as_deref(),
         verdict: &r.verdict,
         full_beam: r.full_beam.as_ref(),
         fresh: r.fresh.is_some(),

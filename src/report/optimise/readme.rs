@@ -5,6 +5,7 @@
 use crate::study::baselines::Baseline;
 use crate::study::evaluate::{Evaluation, Evaluator, Record};
 use crate::study::mixed::CombinationSearch;
+use crate::study::optimise::refine::Climb;
 use crate::study::score::unit;
 use crate::study::space::Level;
 use crate::study::spec::{Sense, StudySpec};
@@ -20,6 +21,8 @@ pub struct OptimiseView<'a> {
     pub records: &'a [Record],
     pub best: Option<&'a Evaluation>,
     pub baselines: &'a [Baseline],
+    /// What each start of the refinement did, where the study refines.
+    pub refinement: Option<&'a [Climb]>,
     pub verdict: &'a str,
     /// The best design evaluated again on the full beam, where the study
     /// ran on the reduced one.
@@ -257,9 +260,36 @@ pub fn readme(v: &OptimiseView<'_>) -> String {
             .collect();
         let _ = writeln!(
             s,
-            "The best of each of the {swarms} swarms (with its polish; {score}, {u}, on the search's draws): {}. The answer is the best of them; their spread is how much one swarm's answer depends on its seed.\n",
-            parts.join("; ")
+            "The best of each of the {swarms} swarms (with its polish; {score}, {u}, on the search's draws): {}. The search's answer is the best of them{}; their spread is how much one swarm's answer depends on its seed.\n",
+            parts.join("; "),
+            if v.refinement.is_some() { ", the refinement's starts below" } else { "" }
         );
+    }
+    if let Some(climbs) = v.refinement {
+        let _ = writeln!(
+            s,
+            "## Refinement\n\nAfter the search, outside its budget, each start below was refined by sweeps of one variable at a time (a grid of 7, then a golden section, each variable alone), until a sweep gained nothing (at most {}). A carried design (one combination's best carried into another, the numbers they share held) first has its own variables searched with the held ones fixed (the study's method, one search's share of the combination's budget). The answer is the best design of the search and the refinement.\n\n\
+             | start | held while its own variables were searched | {score} at the start ({u}) | best reached ({u}) | evaluations |\n|---|---|---|---|---|",
+            crate::study::optimise::refine::MAX_SWEEPS
+        );
+        for c in climbs {
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} | {} | {} |",
+                c.from,
+                if c.held.is_empty() {
+                    String::new()
+                } else {
+                    c.held.join(", ")
+                },
+                c.start_objective
+                    .map_or("infeasible".into(), |x| num(Some(x))),
+                c.best_objective
+                    .map_or("none feasible".into(), |x| num(Some(x))),
+                c.evaluations
+            );
+        }
+        let _ = writeln!(s);
     }
     let _ = writeln!(s, "![convergence](convergence.png)\n");
     if v.best_run.is_some() {

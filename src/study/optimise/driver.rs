@@ -5,6 +5,7 @@
 //! The search and its conclusion are two calls, so that a caller that runs
 //! only a shard of the search can stop between them.
 
+use super::refine::Climb;
 use super::{best, run_search, Search};
 use crate::config::Model;
 use crate::sim::{simulate, Run};
@@ -74,6 +75,8 @@ pub struct OptimiseReport<'a> {
     pub search: Search,
     /// The base design, the controller switched off, one parameter alone...
     pub baselines: Vec<Baseline>,
+    /// What each start of the refinement did, where the study refines.
+    pub refinement: Option<Vec<Climb>>,
     /// The best feasible evaluation, if any.
     pub best: Option<Record>,
     /// The verdict against the baselines, in words (with the full-beam
@@ -119,11 +122,14 @@ impl<'a> Searched<'a> {
         let spec = ev.spec;
         let mut records = ev.records();
         // the answer refined one variable at a time, where the study asks
-        if spec.optimiser.refine {
+        let refinement = if spec.optimiser.refine {
             progress.set_message("refinement".into());
-            super::refine::refine(&ev);
+            let climbs = super::refine::refine(&ev);
             records = ev.records();
-        }
+            Some(climbs)
+        } else {
+            None
+        };
         progress.set_message("baselines".into());
         let bev = Evaluator::new(spec, ev.base.clone(), journal).with_observer(|_: &Record| {
             progress.inc_length(1);
@@ -231,6 +237,7 @@ impl<'a> Searched<'a> {
             records,
             search,
             baselines,
+            refinement,
             best,
             verdict,
             full_beam,

@@ -47,10 +47,14 @@ pub const MAX_SWEEPS: usize = 3;
 /// Where a refinement starts.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Start {
+    /// Where it comes from, in words.
+    pub from: String,
     pub point: Point,
     /// Its cost where a search record holds it; `None` for a carried
     /// design, which is evaluated first.
     pub cost: Option<f64>,
+    /// Its objective where a search record holds it.
+    pub objective: Option<f64>,
     /// A carried design's numbers taken from the other combination, held
     /// while its own are searched (empty for a combination's own best).
     pub held: Vec<usize>,
@@ -67,14 +71,16 @@ pub fn starts(ev: &Evaluator<'_>, records: &[Record]) -> Vec<Start> {
         return Vec::new();
     };
     let mut out = vec![Start {
+        from: "the search's best".into(),
         point: Evaluator::point_of(&best.eval),
         cost: Some(best.eval.cost),
+        objective: best.eval.objective,
         held: Vec::new(),
     }];
     if ev.space.is_plain() {
         return out;
     }
-    let bests: Vec<(Point, f64)> = ev
+    let bests: Vec<(String, &Record)> = ev
         .space
         .combinations()
         .iter()
@@ -82,7 +88,8 @@ pub fn starts(ev: &Evaluator<'_>, records: &[Record]) -> Vec<Start> {
             let inside = records
                 .iter()
                 .filter(|r| &ev.space.combination_of(&Evaluator::point_of(&r.eval)) == combo);
-            super::best(inside).map(|r| (Evaluator::point_of(&r.eval), r.eval.cost))
+            let label = ev.space.describe_combination(combo);
+            super::best(inside).map(|r| (label, r))
         })
         .collect();
     let mut push = |s: Start| {
@@ -90,15 +97,18 @@ pub fn starts(ev: &Evaluator<'_>, records: &[Record]) -> Vec<Start> {
             out.push(s);
         }
     };
-    for (p, cost) in &bests {
+    for (label, r) in &bests {
         push(Start {
-            point: p.clone(),
-            cost: Some(*cost),
+            from: format!("the best of {label}"),
+            point: Evaluator::point_of(&r.eval),
+            cost: Some(r.eval.cost),
+            objective: r.eval.objective,
             held: Vec::new(),
         });
     }
-    for (target, _) in &bests {
-        for (source, _) in &bests {
+    for (into, t) in &bests {
+        for (of, o) in &bests {
+            let (target, source) = (Evaluator::point_of(&t.eval), Evaluator::point_of(&o.eval));
             if source == target {
                 continue;
             }
@@ -110,8 +120,10 @@ pub fn starts(ev: &Evaluator<'_>, records: &[Record]) -> Vec<Start> {
                 p.values[i] = source.values[i];
             }
             push(Start {
+                from: format!("the best of {of} carried into {into}"),
                 point: p,
                 cost: None,
+                objective: None,
                 held,
             });
         }
@@ -139,16 +151,70 @@ pub fn carried_budget(ev: &Evaluator<'_>, point: &Point) -> usize {
     share[c] / searches
 }
 
+/// What one start of the refinement did, for the report.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct Climb {
+    /// Where it started, in words.
+    pub from: String,
+    /// The variables held while a carried design's own were searched.
+    pub held: Vec<String>,
+    /// The objective at the start (`None` where the design is infeasible).
+    pub start_objective: Option<f64>,
+    /// The best feasible objective the start reached, itself included.
+    pub best_objective: Option<f64>,
+    /// Its evaluations.
+    pub evaluations: usize,
+}
+
 /// Refine from each of [`starts`] of `ev`'s search records; the moves
 /// are `ev`'s records, so the study's best record afterwards is the best
-/// refined design. The starts climb in parallel, each on streams of its own.
-pub fn refine(ev: &Evaluator<'_>) {
+/// refined design. The starts climb in parallel, each on streams of its
+/// own. Returns what each start did.
+pub fn refine(ev: &Evaluator<'_>) -> Vec<Climb> {
     let records = ev.records();
     let starts = starts(ev, &records);
     starts
         .par_iter()
         .enumerate()
         .for_each(|(k, s)| climb(ev, k, s));
+    let after = ev.records();
+    let n = ev.spec.variables.len();
+    starts
+        .iter()
+        .enumerate()
+        .map(|(k, s)| {
+            let first = REFINE_STREAM + k * START_STREAMS;
+            let own: Vec<&Record> = after
+                .iter()
+                .filter(|r| (first..first + START_STREAMS).contains(&r.stream))
+                .collect();
+            let start_objective = match s.cost {
+                Some(_) => s.objective,
+                None => own
+                    .iter()
+                    .find(|r| r.stream == first + MAX_SWEEPS * n && r.seq == 0)
+                    .filter(|r| r.eval.feasible)
+                    .and_then(|r| r.eval.objective),
+            };
+            let reached = super::best(own.iter().copied()).and_then(|r| r.eval.objective);
+            let sense = ev.spec.objective.sense;
+            let best_objective = match (start_objective, reached) {
+                (Some(a), Some(b)) => Some(if sense.better(b, a) { b } else { a }),
+                (a, b) => a.or(b),
+            };
+            Climb {
+                from: s.from.clone(),
+                held: s
+                    .held
+                    .iter()
+                    .map(|&i| ev.spec.variables[i].key.clone())
+                    .collect(),
+                start_objective,
+                best_objective,
+                evaluations: own.len(),
+            }
+        })
+        .collect()
 }
 
 /// A design found on the way: whether it is feasible, its cost and its
