@@ -4,6 +4,7 @@
 use crate::report::plot::{colours as palette, Colour, Figure, Line, Panel, Stroke};
 use crate::study::evaluate::Record;
 use crate::study::mixed::STREAMS;
+use crate::study::optimise::refine::{REFINE_STREAM, START_STREAMS};
 use crate::study::optimise::SWARM_STREAMS;
 use crate::study::score::unit;
 use crate::study::spec::{Method, Sense, StudySpec};
@@ -14,7 +15,8 @@ use crate::Run;
 /// on its own, or a plain space's several swarms, as labels and first
 /// streams), each is a panel, and with several swarms each swarm's best so
 /// far is drawn against its own evaluations, so that the searches are seen
-/// side by side, not one after another.
+/// side by side, not one after another; a refinement's starts get a panel
+/// of their own.
 pub fn convergence(
     spec: &StudySpec,
     records: &[Record],
@@ -90,7 +92,28 @@ pub fn convergence(
                 search_lines(sense, groups),
             )
         })
-        .collect();
+        .collect::<Vec<_>>();
+    let mut panels = panels;
+    // the refinement's starts (after the search, outside its budget), in
+    // the order of the README's table
+    let refined = within(REFINE_STREAM..usize::MAX);
+    if !refined.is_empty() {
+        let mut groups: Vec<(String, Vec<&Record>)> = Vec::new();
+        for r in refined {
+            let k = (r.stream - REFINE_STREAM) / START_STREAMS;
+            let name = format!("start {}: best so far", k + 1);
+            match groups.iter_mut().find(|(n, _)| *n == name) {
+                Some((_, own)) => own.push(r),
+                None => groups.push((name, vec![r])),
+            }
+        }
+        panels.push(Panel::new(
+            "refinement: each start's best feasible objective so far",
+            "evaluations of the start",
+            &label,
+            search_lines(sense, groups),
+        ));
+    }
     Figure::column(&title, panels)
 }
 

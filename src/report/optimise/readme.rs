@@ -260,22 +260,22 @@ pub fn readme(v: &OptimiseView<'_>) -> String {
             .collect();
         let _ = writeln!(
             s,
-            "The best of each of the {swarms} swarms (with its polish; {score}, {u}, on the search's draws): {}. The search's answer is the best of them{}; their spread is how much one swarm's answer depends on its seed.\n",
-            parts.join("; "),
-            if v.refinement.is_some() { ", the refinement's starts below" } else { "" }
+            "The best of each of the {swarms} swarms (with its polish; {score}, {u}, on the search's draws): {}. The search's answer is the best of them; their spread is how much one swarm's answer depends on its seed.\n",
+            parts.join("; ")
         );
     }
     if let Some(climbs) = v.refinement {
         let _ = writeln!(
             s,
             "## Refinement\n\nAfter the search, outside its budget, each start below was refined by sweeps of one variable at a time (a grid of 7, then a golden section, each variable alone), until a sweep gained nothing (at most {}). A carried design (one combination's best carried into another, the numbers they share held) first has its own variables searched with the held ones fixed (the study's method, one search's share of the combination's budget). The answer is the best design of the search and the refinement.\n\n\
-             | start | held while its own variables were searched | {score} at the start ({u}) | best reached ({u}) | evaluations |\n|---|---|---|---|---|",
+             | start | from | held while its own variables were searched | {score} at the start ({u}) | best reached ({u}) | evaluations |\n|---|---|---|---|---|---|",
             crate::study::optimise::refine::MAX_SWEEPS
         );
-        for c in climbs {
+        for (k, c) in climbs.iter().enumerate() {
             let _ = writeln!(
                 s,
-                "| {} | {} | {} | {} | {} |",
+                "| {} | {} | {} | {} | {} | {} |",
+                k + 1,
                 c.from,
                 if c.held.is_empty() {
                     String::new()

@@ -178,7 +178,8 @@ pub fn refine(ev: &Evaluator<'_>) -> Vec<Climb> {
         .enumerate()
         .for_each(|(k, s)| climb(ev, k, s));
     let after = ev.records();
-    let n = ev.spec.variables.len();
+    let vars = &ev.spec.variables;
+    let n = vars.len();
     starts
         .iter()
         .enumerate()
@@ -204,11 +205,11 @@ pub fn refine(ev: &Evaluator<'_>) -> Vec<Climb> {
             };
             Climb {
                 from: s.from.clone(),
-                held: s
-                    .held
-                    .iter()
-                    .map(|&i| ev.spec.variables[i].key.clone())
-                    .collect(),
+                held: if searched(ev, s).is_empty() {
+                    Vec::new()
+                } else {
+                    s.held.iter().map(|&i| vars[i].key.clone()).collect()
+                },
                 start_objective,
                 best_objective,
                 evaluations: own.len(),
@@ -274,6 +275,22 @@ impl Problem for Held<'_, '_> {
     }
 }
 
+/// The variables a carried start searches with the held ones fixed: its
+/// own numbers (none for a combination's own best).
+fn searched(ev: &Evaluator<'_>, start: &Start) -> Vec<usize> {
+    if start.cost.is_some() {
+        return Vec::new();
+    }
+    let vars = &ev.spec.variables;
+    (0..vars.len())
+        .filter(|&i| {
+            start.point.levels[i] == Level::Number
+                && vars[i].has_range()
+                && !start.held.contains(&i)
+        })
+        .collect()
+}
+
 /// Refine start number `k`: a carried design's own numbers searched
 /// first, then sweeps of one variable at a time.
 fn climb(ev: &Evaluator<'_>, k: usize, start: &Start) {
@@ -287,12 +304,8 @@ fn climb(ev: &Evaluator<'_>, k: usize, start: &Start) {
             (e.cost, e.feasible)
         }
     };
-    let own: Vec<usize> = (0..vars.len())
-        .filter(|&i| {
-            point.levels[i] == Level::Number && vars[i].has_range() && !start.held.contains(&i)
-        })
-        .collect();
-    if start.cost.is_none() && !own.is_empty() {
+    let own = searched(ev, start);
+    if !own.is_empty() {
         let held = Held {
             ev,
             point: &point,
