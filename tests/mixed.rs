@@ -912,15 +912,20 @@ fn a_refined_mixed_study_carries_each_combinations_best_into_the_others() {
         .iter()
         .filter_map(|c| c["best"]["variables"].as_object())
         .collect();
-    for c in best["combinations"].as_array().unwrap() {
-        if let Some(v) = c["best"]["objective"].as_f64() {
-            assert!(
-                v <= answer,
-                "{} scores {v} above the answer {answer}",
-                c["label"]
-            );
-        }
-    }
+    // the answer is the best of the combinations' searches and the
+    // refinement's starts, as the report lists them
+    let searched = best["combinations"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter_map(|c| c["best"]["objective"].as_f64());
+    let climbed = best["refinement"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter_map(|c| c["best_objective"].as_f64());
+    let top = searched.chain(climbed).fold(f64::MIN, f64::max);
+    assert_eq!(answer, top, "the answer against the best listed");
     // every carried design (the first evaluation of a start's carried
     // streams) takes each number it shares with some other combination's
     // best from that best, and keeps its own combination
