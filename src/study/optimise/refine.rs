@@ -62,10 +62,12 @@ pub struct Start {
 
 /// The refinement's starts from the search's `records`: the best feasible
 /// design first; then, in a space with categorical variables, each other
-/// combination's best, and each combination's best carried into every
-/// other combination that has a best (its numbers where both have them,
-/// the rest the other's best), in the order of
-/// [`crate::study::space::Space::combinations`]. Repeats are dropped.
+/// combination's best, and each combination's best carried into the best
+/// design's combination and the best design's combination's best carried
+/// into each other one (its numbers where both have them, the rest the
+/// other's best), in the order of
+/// [`crate::study::space::Space::combinations`]. Repeats are dropped. So
+/// k combinations give at most 2 (k - 1) carried designs, not k (k - 1).
 pub fn starts(ev: &Evaluator<'_>, records: &[Record]) -> Vec<Start> {
     let Some(best) = super::best(records) else {
         return Vec::new();
@@ -106,10 +108,14 @@ pub fn starts(ev: &Evaluator<'_>, records: &[Record]) -> Vec<Start> {
             held: Vec::new(),
         });
     }
+    let best_combination = ev.space.combination_of(&Evaluator::point_of(&best.eval));
+    let of_best =
+        |r: &Record| ev.space.combination_of(&Evaluator::point_of(&r.eval)) == best_combination;
     for (into, t) in &bests {
         for (of, o) in &bests {
             let (target, source) = (Evaluator::point_of(&t.eval), Evaluator::point_of(&o.eval));
-            if source == target {
+            // the pairs with the best design's combination on one side
+            if source == target || !(of_best(t) || of_best(o)) {
                 continue;
             }
             let held: Vec<usize> = (0..target.values.len())
@@ -132,8 +138,10 @@ pub fn starts(ev: &Evaluator<'_>, records: &[Record]) -> Vec<Start> {
 }
 
 /// The budget of a carried design's search: one search's share (a swarm,
-/// or a Nelder-Mead start) of its combination's share of `study.budget`.
-pub fn carried_budget(ev: &Evaluator<'_>, point: &Point) -> usize {
+/// or a Nelder-Mead start) of its combination's share of `study.budget`,
+/// and at most `study.budget / carried` (of `carried` carried designs),
+/// so that all of them together spend no more than the search did.
+pub fn carried_budget(ev: &Evaluator<'_>, point: &Point, carried: usize) -> usize {
     let combos = ev.space.combinations();
     let dims: Vec<usize> = combos
         .iter()
@@ -148,7 +156,7 @@ pub fn carried_budget(ev: &Evaluator<'_>, point: &Point) -> usize {
         Method::NelderMead => op.starts.max(1),
         _ => 1,
     };
-    share[c] / searches
+    (share[c] / searches).min(ev.spec.study.budget / carried.max(1))
 }
 
 /// What one start of the refinement did, for the report.
@@ -173,10 +181,11 @@ pub struct Climb {
 pub fn refine(ev: &Evaluator<'_>) -> Vec<Climb> {
     let records = ev.records();
     let starts = starts(ev, &records);
+    let carried = starts.iter().filter(|s| s.cost.is_none()).count();
     starts
         .par_iter()
         .enumerate()
-        .for_each(|(k, s)| climb(ev, k, s));
+        .for_each(|(k, s)| climb(ev, k, s, carried));
     let after = ev.records();
     let vars = &ev.spec.variables;
     let n = vars.len();
@@ -293,7 +302,7 @@ fn searched(ev: &Evaluator<'_>, start: &Start) -> Vec<usize> {
 
 /// Refine start number `k`: a carried design's own numbers searched
 /// first, then sweeps of one variable at a time.
-fn climb(ev: &Evaluator<'_>, k: usize, start: &Start) {
+fn climb(ev: &Evaluator<'_>, k: usize, start: &Start, carried: usize) {
     let vars = &ev.spec.variables;
     let first = REFINE_STREAM + k * START_STREAMS;
     let mut point = start.point.clone();
@@ -318,7 +327,7 @@ fn climb(ev: &Evaluator<'_>, k: usize, start: &Start) {
             starts: 1,
             ..ev.spec.optimiser.clone()
         };
-        let budget = carried_budget(ev, &point);
+        let budget = carried_budget(ev, &point, carried);
         let seed = ev
             .spec
             .study
