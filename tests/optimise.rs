@@ -518,7 +518,7 @@ fn the_same_seed_gives_the_same_best_with_one_and_two_threads() {
         .find(|l| l.starts_with("The best of each of the 2 swarms"))
         .unwrap_or_else(|| panic!("no swarms line in\n{readme}"));
     let list = line.split("draws): ").nth(1).unwrap();
-    let list = list.split(". The answer").next().unwrap();
+    let list = list.split(". The search's answer").next().unwrap();
     let bests: Vec<f64> = list.split(", ").map(|x| x.parse().unwrap()).collect();
     let best = json(&out.join("best.json"))["best"]["objective"]
         .as_f64()
