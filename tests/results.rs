@@ -6,7 +6,7 @@
 //! README lines that report a wall time. Numbers must agree to 1e-9
 //! relative (the last bits may differ between CPUs and maths libraries).
 //!
-//! Ignored by `cargo test` (about eight minutes on 2 cores); `.ci/check-results`
+//! Ignored by `cargo test` (about nine minutes on 2 cores); `.ci/check-results`
 //! runs it, and so does `.ci/run`.
 
 use std::path::{Path, PathBuf};
@@ -193,7 +193,7 @@ fn files(dir: &Path, out: &mut Vec<PathBuf>) {
 }
 
 #[test]
-#[ignore = "regenerates the results/ folders (about eight minutes): run by .ci/check-results"]
+#[ignore = "regenerates the results/ folders (about nine minutes): run by .ci/check-results"]
 fn committed_results_match_the_code() {
     let root = tmp("results");
     let mut report = Vec::new();
