@@ -333,7 +333,14 @@ fn climb(ev: &Evaluator<'_>, k: usize, start: &Start, carried: usize) {
             .study
             .seed
             .wrapping_add((k as u64).wrapping_mul(CARRIED_SEED_STRIDE));
-        minimise(&held, own.len(), &op, budget, seed);
+        if op.method == Method::NelderMead {
+            // one start, from the carried design's own values
+            let x0: Vec<f64> = own.iter().map(|&i| vars[i].unit(point.values[i])).collect();
+            let stream = super::Stream::new(&held, 0, budget);
+            let _ = super::nelder_mead(&stream, x0, 0.15, op.tolerance);
+        } else {
+            minimise(&held, own.len(), &op, budget, seed);
+        }
         if let Some(((infeasible, c, _, _), q)) = held.best.into_inner().expect("held lock") {
             if replaces(c, !infeasible, cost, feasible) {
                 (point, cost, feasible) = (q, c, !infeasible);
