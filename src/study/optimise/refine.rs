@@ -82,16 +82,20 @@ pub fn starts(ev: &Evaluator<'_>, records: &[Record]) -> Vec<Start> {
     if ev.space.is_plain() {
         return out;
     }
-    let bests: Vec<(String, &Record)> = ev
+    let of: Vec<_> = records
+        .iter()
+        .map(|r| ev.space.combination_of(&Evaluator::point_of(&r.eval)))
+        .collect();
+    let best_combination = ev.space.combination_of(&Evaluator::point_of(&best.eval));
+    let bests: Vec<(String, bool, &Record)> = ev
         .space
         .combinations()
-        .iter()
+        .into_iter()
         .filter_map(|combo| {
-            let inside = records
-                .iter()
-                .filter(|r| &ev.space.combination_of(&Evaluator::point_of(&r.eval)) == combo);
-            let label = ev.space.describe_combination(combo);
-            super::best(inside).map(|r| (label, r))
+            let inside = records.iter().zip(&of).filter(|(_, c)| **c == combo);
+            let label = ev.space.describe_combination(&combo);
+            let is_best = combo == best_combination;
+            super::best(inside.map(|(r, _)| r)).map(|r| (label, is_best, r))
         })
         .collect();
     let mut push = |s: Start| {
@@ -99,7 +103,7 @@ pub fn starts(ev: &Evaluator<'_>, records: &[Record]) -> Vec<Start> {
             out.push(s);
         }
     };
-    for (label, r) in &bests {
+    for (label, _, r) in &bests {
         push(Start {
             from: format!("the best of {label}"),
             point: Evaluator::point_of(&r.eval),
@@ -108,14 +112,11 @@ pub fn starts(ev: &Evaluator<'_>, records: &[Record]) -> Vec<Start> {
             held: Vec::new(),
         });
     }
-    let best_combination = ev.space.combination_of(&Evaluator::point_of(&best.eval));
-    let of_best =
-        |r: &Record| ev.space.combination_of(&Evaluator::point_of(&r.eval)) == best_combination;
-    for (into, t) in &bests {
-        for (of, o) in &bests {
+    for (into, into_best, t) in &bests {
+        for (of, of_best, o) in &bests {
             let (target, source) = (Evaluator::point_of(&t.eval), Evaluator::point_of(&o.eval));
             // the pairs with the best design's combination on one side
-            if source == target || !(of_best(t) || of_best(o)) {
+            if source == target || !(*into_best || *of_best) {
                 continue;
             }
             let held: Vec<usize> = (0..target.values.len())
@@ -182,30 +183,23 @@ pub fn refine(ev: &Evaluator<'_>) -> Vec<Climb> {
     let records = ev.records();
     let starts = starts(ev, &records);
     let carried = starts.iter().filter(|s| s.cost.is_none()).count();
-    starts
+    let at_start: Vec<Option<f64>> = starts
         .par_iter()
         .enumerate()
-        .for_each(|(k, s)| climb(ev, k, s, carried));
+        .map(|(k, s)| climb(ev, k, s, carried))
+        .collect();
     let after = ev.records();
     let vars = &ev.spec.variables;
-    let n = vars.len();
     starts
         .iter()
+        .zip(at_start)
         .enumerate()
-        .map(|(k, s)| {
+        .map(|(k, (s, start_objective))| {
             let first = REFINE_STREAM + k * START_STREAMS;
             let own: Vec<&Record> = after
                 .iter()
                 .filter(|r| (first..first + START_STREAMS).contains(&r.stream))
                 .collect();
-            let start_objective = match s.cost {
-                Some(_) => s.objective,
-                None => own
-                    .iter()
-                    .find(|r| r.stream == first + MAX_SWEEPS * n && r.seq == 0)
-                    .filter(|r| r.eval.feasible)
-                    .and_then(|r| r.eval.objective),
-            };
             let reached = super::best(own.iter().copied()).and_then(|r| r.eval.objective);
             let sense = ev.spec.objective.sense;
             let best_objective = match (start_objective, reached) {
@@ -301,16 +295,18 @@ fn searched(ev: &Evaluator<'_>, start: &Start) -> Vec<usize> {
 }
 
 /// Refine start number `k`: a carried design's own numbers searched
-/// first, then sweeps of one variable at a time.
-fn climb(ev: &Evaluator<'_>, k: usize, start: &Start, carried: usize) {
+/// first, then sweeps of one variable at a time. Returns the objective
+/// at the start (`None` where it is infeasible).
+fn climb(ev: &Evaluator<'_>, k: usize, start: &Start, carried: usize) -> Option<f64> {
     let vars = &ev.spec.variables;
     let first = REFINE_STREAM + k * START_STREAMS;
     let mut point = start.point.clone();
-    let (mut cost, mut feasible) = match start.cost {
-        Some(c) => (c, true),
+    let (mut cost, mut feasible, at_start) = match start.cost {
+        Some(c) => (c, true, start.objective),
         None => {
             let e = ev.evaluate_point(first + MAX_SWEEPS * vars.len(), 0, &point);
-            (e.cost, e.feasible)
+            let objective = e.objective.filter(|_| e.feasible);
+            (e.cost, e.feasible, objective)
         }
     };
     let own = searched(ev, start);
@@ -322,24 +318,22 @@ fn climb(ev: &Evaluator<'_>, k: usize, start: &Start, carried: usize) {
             first: first + MAX_SWEEPS * vars.len() + 1,
             best: Mutex::new(None),
         };
-        let op = Optimiser {
-            swarms: 1,
-            starts: 1,
-            ..ev.spec.optimiser.clone()
-        };
+        let op = &ev.spec.optimiser;
         let budget = carried_budget(ev, &point, carried);
-        let seed = ev
-            .spec
-            .study
-            .seed
-            .wrapping_add((k as u64).wrapping_mul(CARRIED_SEED_STRIDE));
         if op.method == Method::NelderMead {
             // one start, from the carried design's own values
             let x0: Vec<f64> = own.iter().map(|&i| vars[i].unit(point.values[i])).collect();
             let stream = super::Stream::new(&held, 0, budget);
             let _ = super::nelder_mead(&stream, x0, 0.15, op.tolerance);
         } else {
-            minimise(&held, own.len(), &op, budget, seed);
+            // one swarm (and its polish)
+            let one = Optimiser {
+                swarms: 1,
+                ..op.clone()
+            };
+            let seed = ev.spec.study.seed;
+            let seed = seed.wrapping_add((k as u64).wrapping_mul(CARRIED_SEED_STRIDE));
+            minimise(&held, own.len(), &one, budget, seed);
         }
         if let Some(((infeasible, c, _, _), q)) = held.best.into_inner().expect("held lock") {
             if replaces(c, !infeasible, cost, feasible) {
@@ -370,6 +364,7 @@ fn climb(ev: &Evaluator<'_>, k: usize, start: &Start, carried: usize) {
             break;
         }
     }
+    at_start
 }
 
 /// Seeds of the carried searches, apart from the swarms' and the
