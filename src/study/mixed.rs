@@ -185,6 +185,16 @@ pub fn shares(dims: &[usize], budget: usize) -> Vec<usize> {
         .collect()
 }
 
+/// The method that searches `d` numeric dimensions of a subspace: the
+/// study's, except the 1-D methods, which search only one; otherwise the
+/// swarm.
+pub fn method_for(method: Method, d: usize) -> Method {
+    match method {
+        Method::Brent | Method::GoldenSection if d != 1 => Method::ParticleSwarm,
+        m => m,
+    }
+}
+
 /// Search a mixed space with the optimiser settings `op`, at most about
 /// `budget` evaluations, seeded by `seed`.
 pub fn search(
@@ -230,13 +240,8 @@ pub fn search(
                 combo,
                 first_stream,
             };
-            // the 1-D methods only for one dimension; otherwise the swarm
-            let method = match op.method {
-                Method::Brent | Method::GoldenSection if d != 1 => Method::ParticleSwarm,
-                m => m,
-            };
             let sub_op = Optimiser {
-                method,
+                method: method_for(op.method, d),
                 ..op.clone()
             };
             let sub_seed = seed.wrapping_add((c as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15));

@@ -27,7 +27,7 @@
 use super::minimise;
 use crate::study::baselines::{alone, BASELINE_STREAM};
 use crate::study::evaluate::{Evaluator, Record};
-use crate::study::mixed::shares;
+use crate::study::mixed::{method_for, shares};
 use crate::study::problem::Problem;
 use crate::study::space::{Level, Point};
 use crate::study::spec::{Method, Optimiser};
@@ -326,8 +326,9 @@ fn climb(ev: &Evaluator<'_>, k: usize, start: &Start, carried: usize) -> Option<
             let stream = super::Stream::new(&held, 0, budget);
             let _ = super::nelder_mead(&stream, x0, 0.15, op.tolerance);
         } else {
-            // one swarm (and its polish)
+            // one swarm (and its polish), or a 1-D method on one variable
             let one = Optimiser {
+                method: method_for(op.method, own.len()),
                 swarms: 1,
                 ..op.clone()
             };
