@@ -17,7 +17,8 @@ use crate::study::mixed::{CombinationSearch, STREAMS};
 use crate::study::progress::Progress;
 use crate::study::spec::StudySpec;
 use crate::study::Journal;
-use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
 /// A study's search, done: its evaluator (with the records) and what
@@ -29,6 +30,9 @@ pub struct Searched<'a> {
     pub search_wall_s: f64,
     start: Instant,
     journal: Option<&'a Journal>,
+    /// Set once the search is done: the evaluations after it (the
+    /// refinement's) lengthen the progress bar, whose length is the budget.
+    beyond_budget: Arc<AtomicBool>,
 }
 
 /// Run a study's optimiser to its budget, telling `progress` of every
@@ -42,7 +46,12 @@ pub fn search<'a>(
     let start = Instant::now();
     let sense = spec.objective.sense;
     let best_so_far: Mutex<Option<f64>> = Mutex::new(None);
+    let beyond_budget = Arc::new(AtomicBool::new(false));
+    let beyond = Arc::clone(&beyond_budget);
     let ev = Evaluator::new(spec, base.clone(), journal).with_observer(move |r: &Record| {
+        if beyond.load(Ordering::Relaxed) {
+            progress.inc_length(1);
+        }
         progress.inc(1);
         if let Some(v) = r.eval.objective {
             let mut b = best_so_far.lock().expect("best lock");
@@ -59,6 +68,7 @@ pub fn search<'a>(
         search_wall_s: start.elapsed().as_secs_f64(),
         start,
         journal,
+        beyond_budget,
     }
 }
 
@@ -118,12 +128,14 @@ impl<'a> Searched<'a> {
             search_wall_s,
             start,
             journal,
+            beyond_budget,
         } = self;
         let spec = ev.spec;
         let mut records = ev.records();
         // the answer refined one variable at a time, where the study asks
         let refinement = if spec.optimiser.refine {
             progress.set_message("refinement".into());
+            beyond_budget.store(true, Ordering::Relaxed);
             let climbs = super::refine::refine(&ev);
             records = ev.records();
             Some(climbs)
