@@ -16,6 +16,7 @@ pub mod fresh_ensemble;
 pub mod frf;
 pub mod front;
 pub mod full_beam;
+pub mod independent;
 pub mod journal;
 pub mod map;
 pub mod memo;
