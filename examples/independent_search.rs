@@ -9,7 +9,9 @@
 //! evaluations (default: the study's `study.budget`). The
 //! committed answer is read from `results/NAME/best.json` (NAME: the
 //! study's `study.name`); the line says whether the independent search
-//! beats it, and by how much.
+//! beats it, and by how much. Where the objective is an ensemble's, a last
+//! line scores the independent search's design on the study's fresh
+//! ensemble beside the committed answer's fresh score.
 
 #[macro_use]
 mod common;
@@ -42,10 +44,13 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     let budget = budget.unwrap_or(spec.study.budget);
     let name = &spec.study.name;
     let committed = Path::new("results").join(name).join("best.json");
-    let answer = std::fs::read_to_string(&committed)
+    let best = std::fs::read_to_string(&committed)
         .ok()
-        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
-        .and_then(|b| b["best"]["objective"].as_f64());
+        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok());
+    let answer = best.as_ref().and_then(|b| b["best"]["objective"].as_f64());
+    let answer_fresh = best
+        .as_ref()
+        .and_then(|b| b["fresh_ensemble"]["best"]["objective"].as_f64());
     let ev = Evaluator::new(&spec, base, None);
     let started = Instant::now();
     let found = independent::search(&ev, starts, budget, 0x5eed);
@@ -71,6 +76,19 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
             );
         }
         None => say!("{name}: no committed answer at {}", committed.display()),
+    }
+    // a robust objective's winner is flattered by the few members it was
+    // chosen on: both answers on the study's fresh, larger ensemble
+    if let Some(fresh) = vamp::study::fresh_ensemble::spec(&spec) {
+        let fev = Evaluator::new(&fresh, ev.base.clone(), None);
+        let e = fev.evaluate_point(independent::STREAM, 0, &found.point);
+        let words = |v: Option<f64>| v.map_or("n/a".to_string(), |v| format!("{v:.6}"));
+        say!(
+            "{name}: on the fresh ensemble of {} members, the independent search's design {}, the committed answer {}",
+            fresh.members(),
+            words(e.objective.filter(|_| e.feasible)),
+            words(answer_fresh)
+        );
     }
     Ok(())
 }
