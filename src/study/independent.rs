@@ -10,7 +10,7 @@
 //! constraints first).
 
 use super::evaluate::Evaluator;
-use super::space::{Level, Point};
+use super::space::Point;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -65,20 +65,10 @@ pub fn search(ev: &Evaluator, starts: usize, budget: usize, seed: u64) -> Found 
         .reduce(|a, b| if b.0 < a.0 { b } else { a })
         .expect("a space has at least one combination");
     let point = ev.space.point(&combinations[c], &u);
-    let words: Vec<String> = (0..ev.space.variables.len())
-        .filter(|&i| point.levels[i] != Level::Inactive)
-        .map(|i| {
-            format!(
-                "{} = {}",
-                ev.space.variables[i].key,
-                ev.space.describe(i, &point)
-            )
-        })
-        .collect();
     Found {
         cost,
+        words: ev.space.describe_point(&point),
         point,
-        words: words.join(", "),
         evaluations,
     }
 }

@@ -443,6 +443,20 @@ impl Space {
         }
     }
 
+    /// A design's active variables in words, `key = value, ...` (`(the
+    /// base)` when none is active).
+    pub fn describe_point(&self, p: &Point) -> String {
+        let parts: Vec<String> = (0..self.variables.len())
+            .filter(|&i| p.levels[i] != Level::Inactive)
+            .map(|i| format!("{} = {}", self.variables[i].key, self.describe(i, p)))
+            .collect();
+        if parts.is_empty() {
+            "(the base)".into()
+        } else {
+            parts.join(", ")
+        }
+    }
+
     /// A combination in words, e.g. `controller.kind = none, generator.resistance = range`.
     pub fn describe_combination(&self, combo: &Combination) -> String {
         let parts: Vec<String> = self

@@ -15,7 +15,6 @@ use crate::config::Model;
 use crate::study::evaluate::Evaluator;
 use crate::study::optimise::OptimiseReport;
 use crate::study::score::unit;
-use crate::study::space::Level;
 use anyhow::Result;
 use serde_json::json;
 use std::path::Path;
@@ -216,18 +215,13 @@ pub fn summary(r: &OptimiseReport<'_>, out: &Path) -> Vec<String> {
     ];
     match &r.best {
         Some(b) => {
-            let p = Evaluator::point_of(&b.eval);
-            let vars: Vec<String> = (0..spec.variables.len())
-                .filter(|&i| p.levels[i] != Level::Inactive)
-                .map(|i| format!("{} = {}", spec.variables[i].key, ev.space.describe(i, &p)))
-                .collect();
             lines.push(format!(
                 "best {} = {:.5} {unit} (nominal {}, base design {}): {}",
                 spec.objective.score,
                 b.eval.objective.unwrap_or(f64::NAN),
                 b.eval.nominal.map_or("n/a".into(), |v| format!("{v:.5}")),
                 r.base_score.map_or("n/a".into(), |v| format!("{v:.5}")),
-                vars.join(", ")
+                design_words(ev, &b.eval)
             ));
         }
         None => lines.push(format!(

@@ -7,7 +7,6 @@ use crate::study::evaluate::{Evaluation, Evaluator, Record};
 use crate::study::mixed::CombinationSearch;
 use crate::study::optimise::refine::Climb;
 use crate::study::score::unit;
-use crate::study::space::Level;
 use crate::study::spec::{Sense, StudySpec};
 use crate::Run;
 use std::fmt::Write;
@@ -41,22 +40,7 @@ pub use crate::report::format::sig4 as num;
 
 /// The active variables of a design in words.
 pub fn design_words(ev: &Evaluator<'_>, e: &Evaluation) -> String {
-    let p = Evaluator::point_of(e);
-    let parts: Vec<String> = (0..ev.space.variables.len())
-        .filter(|&i| p.levels[i] != Level::Inactive)
-        .map(|i| {
-            format!(
-                "{} = {}",
-                ev.space.variables[i].key,
-                ev.space.describe(i, &p)
-            )
-        })
-        .collect();
-    if parts.is_empty() {
-        "(the base)".into()
-    } else {
-        parts.join(", ")
-    }
+    ev.space.describe_point(&Evaluator::point_of(e))
 }
 
 /// The rating scores worth a column in every table.
