@@ -558,6 +558,28 @@ fn bad_mixed_variables_get_clear_errors() {
             "[[variable]]\nkey = \"controller.kind\"\nchoices = [\"none\", \"range-threshold\"]\n[[variable]]\nkey = \"mechanism.l2\"\nmin = 0.21\nmax = 0.23\n[optimiser]\nswarms = 513",
             &["optimiser.swarms", "513", "at most 512"],
         ),
+        // known designs: each key a variable, each value allowed, and the
+        // refinement on to start from them
+        (
+            "[[variable]]\nkey = \"controller.kind\"\nchoices = [\"none\", \"range-threshold\"]\n[[variable]]\nkey = \"mechanism.l2\"\nmin = 0.21\nmax = 0.23\n[[variable]]\nkey = \"controller.threshold\"\nmin = 0.1\nmax = 0.3\nwhen = \"controller.kind=range-threshold\"\n[optimiser]\nrefine = true\n[[design]]\nname = \"mine\"\nset = [\"no.such=1\"]",
+            &["design[0].set", "no.such", "not a variable of this study", "mechanism.l2"],
+        ),
+        (
+            "[[variable]]\nkey = \"controller.kind\"\nchoices = [\"none\", \"range-threshold\"]\n[[variable]]\nkey = \"mechanism.l2\"\nmin = 0.21\nmax = 0.23\n[[variable]]\nkey = \"controller.threshold\"\nmin = 0.1\nmax = 0.3\nwhen = \"controller.kind=range-threshold\"\n[optimiser]\nrefine = true\n[[design]]\nname = \"mine\"\nset = [\"mechanism.l2=0.3\"]",
+            &["design[0].set", "mechanism.l2=0.3", "outside the variable's bounds [0.21, 0.23]"],
+        ),
+        (
+            "[[variable]]\nkey = \"controller.kind\"\nchoices = [\"none\", \"range-threshold\"]\n[[variable]]\nkey = \"mechanism.l2\"\nmin = 0.21\nmax = 0.23\n[[variable]]\nkey = \"controller.threshold\"\nmin = 0.1\nmax = 0.3\nwhen = \"controller.kind=range-threshold\"\n[optimiser]\nrefine = true\n[[design]]\nname = \"mine\"\nset = [\"controller.kind=sometimes\"]",
+            &["design[0].set", "controller.kind=sometimes", "none of its choices (none, range-threshold)"],
+        ),
+        (
+            "[[variable]]\nkey = \"controller.kind\"\nchoices = [\"none\", \"range-threshold\"]\n[[variable]]\nkey = \"mechanism.l2\"\nmin = 0.21\nmax = 0.23\n[[variable]]\nkey = \"controller.threshold\"\nmin = 0.1\nmax = 0.3\nwhen = \"controller.kind=range-threshold\"\n[optimiser]\nrefine = true\n[[design]]\nname = \"mine\"\nset = [\"controller.kind=none\", \"controller.threshold=0.2\"]",
+            &["design[0].set", "controller.threshold=0.2", "does not count", "controller.kind=range-threshold"],
+        ),
+        (
+            "[[variable]]\nkey = \"controller.kind\"\nchoices = [\"none\", \"range-threshold\"]\n[[variable]]\nkey = \"mechanism.l2\"\nmin = 0.21\nmax = 0.23\n[[variable]]\nkey = \"controller.threshold\"\nmin = 0.1\nmax = 0.3\nwhen = \"controller.kind=range-threshold\"\n[[design]]\nname = \"mine\"\nset = [\"mechanism.l2=0.22\"]",
+            &["design", "optimiser.refine = true"],
+        ),
     ];
     for (i, (vars, words)) in cases.iter().enumerate() {
         let text = format!(
@@ -978,4 +1000,57 @@ fn a_refined_mixed_study_carries_each_combinations_best_into_the_others() {
     // a resume answers the refinement from the journal too
     let resumed = run(&one, "2", true);
     assert!(resumed.contains(" 0 simulations)"), "{resumed}");
+}
+
+#[test]
+fn a_known_design_is_evaluated_and_refined_and_the_answer_is_no_worse() {
+    use vamp::study::optimise::refine::{MAX_SWEEPS, REFINE_STREAM, START_STREAMS};
+    let dir = tmp("mixed-known");
+    let text = MIXED.replace("particles = 4", "particles = 4\nrefine = true")
+        + "[[design]]\nname = \"by hand\"\nset = [\"controller.kind=range-threshold\", \
+           \"generator.resistance=7.5\", \"controller.threshold=0.2\"]\n";
+    let study = write(&dir, "known.toml", &text);
+    let out = dir.join("out");
+    run_into(&["optimise", study.to_str().unwrap()], &out, "2", false);
+    let read = |f: &str| std::fs::read_to_string(out.join(f)).unwrap();
+    let best: serde_json::Value = serde_json::from_str(&read("best.json")).unwrap();
+    let answer = best["best"]["objective"].as_f64().unwrap();
+    // the known design is the refinement's second start (after the
+    // search's best); its first evaluation is the design as written, with
+    // initial.force_node (left out) at the base's value
+    let climbs = best["refinement"].as_array().unwrap();
+    let k = climbs
+        .iter()
+        .position(|c| c["from"].as_str().unwrap().contains("\"by hand\""))
+        .expect("a refinement start from the known design");
+    assert_eq!(k, 1, "{climbs:?}");
+    let csv = read("evaluations.csv");
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let stream = REFINE_STREAM + k * START_STREAMS + MAX_SWEEPS * 4;
+    let row: Vec<&str> = lines
+        .map(|l| l.split(',').collect::<Vec<_>>())
+        .find(|f| f[0].parse::<usize>().unwrap() == stream)
+        .expect("the known design's evaluation");
+    assert_eq!(row[col("controller.kind")], "range-threshold");
+    assert_eq!(
+        row[col("generator.resistance")].parse::<f64>().unwrap(),
+        7.5
+    );
+    assert_eq!(
+        row[col("controller.threshold")].parse::<f64>().unwrap(),
+        0.2
+    );
+    let base = vamp::cases::case("inertial-control").unwrap();
+    let node = base.number("initial.force_node").unwrap();
+    assert_eq!(row[col("initial.force_node")].parse::<f64>().unwrap(), node);
+    // the climb from it starts at its objective, and the answer is no worse
+    let start = climbs[k]["start_objective"].as_f64().unwrap();
+    let reached = climbs[k]["best_objective"].as_f64().unwrap();
+    assert!(reached >= start, "{reached} < {start}");
+    assert!(
+        answer >= reached,
+        "the answer {answer} < the known design's climb {reached}"
+    );
 }

@@ -136,6 +136,7 @@ impl FrfStudy {
             optimiser: Default::default(),
             evaluation: Default::default(),
             sensitivity: None,
+            designs: Vec::new(),
         }
     }
 }

@@ -5,6 +5,11 @@
 //! gains; refined, the answer is no longer left there (as far as this 1-D
 //! search sees, and unless every sweep gains).
 //!
+//! It also starts from each design the study file names (`[[design]]`,
+//! [`crate::study::spec::KnownDesign`]): an engineer's own, or another
+//! search's answer, swept like the search's best, so that the answer is
+//! never worse than a design already known.
+//!
 //! In a space with categorical variables the refinement starts from more
 //! than the best design ([`starts`]): from each combination's best, and
 //! from each combination's best carried into every other combination,
@@ -58,10 +63,14 @@ pub struct Start {
     /// A carried design's numbers taken from the other combination, held
     /// while its own are searched (empty for a combination's own best).
     pub held: Vec<usize>,
+    /// A design the study file names (`[[design]]`): evaluated, then
+    /// swept like the search's best, with no search of its own.
+    pub known: bool,
 }
 
 /// The refinement's starts from the search's `records`: the best feasible
-/// design first; then, in a space with categorical variables, each other
+/// design first, then the study file's known designs (`[[design]]`); then,
+/// in a space with categorical variables, each other
 /// combination's best, and each combination's best carried into the best
 /// design's combination and the best design's combination's best carried
 /// into each other one (its numbers where both have them, the rest the
@@ -78,7 +87,23 @@ pub fn starts(ev: &Evaluator<'_>, records: &[Record]) -> Vec<Start> {
         cost: Some(best.eval.cost),
         objective: best.eval.objective,
         held: Vec::new(),
+        known: false,
     }];
+    // the study file's own designs (checked when the study was loaded)
+    for (i, d) in ev.spec.designs.iter().enumerate() {
+        if let Ok(point) = d.point(i, &ev.space, &ev.base) {
+            if !out.iter().any(|o| o.point == point) {
+                out.push(Start {
+                    from: format!("the study's design \"{}\"", d.name),
+                    point,
+                    cost: None,
+                    objective: None,
+                    held: Vec::new(),
+                    known: true,
+                });
+            }
+        }
+    }
     if ev.space.is_plain() {
         return out;
     }
@@ -110,6 +135,7 @@ pub fn starts(ev: &Evaluator<'_>, records: &[Record]) -> Vec<Start> {
             cost: Some(r.eval.cost),
             objective: r.eval.objective,
             held: Vec::new(),
+            known: false,
         });
     }
     for (into, into_best, t) in &bests {
@@ -132,6 +158,7 @@ pub fn starts(ev: &Evaluator<'_>, records: &[Record]) -> Vec<Start> {
                 cost: None,
                 objective: None,
                 held,
+                known: false,
             });
         }
     }
@@ -182,7 +209,10 @@ pub struct Climb {
 pub fn refine(ev: &Evaluator<'_>) -> Vec<Climb> {
     let records = ev.records();
     let starts = starts(ev, &records);
-    let carried = starts.iter().filter(|s| s.cost.is_none()).count();
+    let carried = starts
+        .iter()
+        .filter(|s| s.cost.is_none() && !s.known)
+        .count();
     let at_start: Vec<Option<f64>> = starts
         .par_iter()
         .enumerate()
@@ -281,7 +311,7 @@ impl Problem for Held<'_, '_> {
 /// The variables a carried start searches with the held ones fixed: its
 /// own numbers (none for a combination's own best).
 fn searched(ev: &Evaluator<'_>, start: &Start) -> Vec<usize> {
-    if start.cost.is_some() {
+    if start.cost.is_some() || start.known {
         return Vec::new();
     }
     let vars = &ev.spec.variables;

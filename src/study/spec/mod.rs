@@ -4,12 +4,14 @@
 //! A study is a TOML file (see `studies/`); unknown keys are rejected with
 //! their full path, and every value is checked with the key named.
 
+mod design;
 mod load;
 mod objective;
 mod optimiser;
 mod validate;
 mod variable;
 
+pub use design::KnownDesign;
 pub use load::{in_file, load, overlay_file, read_file};
 pub use objective::{
     check_amplitude_factors, check_jitter, Constraint, Objective, Over, Robust, Sense, SCORES,
@@ -98,6 +100,9 @@ pub struct StudySpec {
     /// `[sensitivity]`: the settings of `vamp sensitivity`.
     #[serde(default)]
     pub sensitivity: Option<crate::study::sensitivity::SensitivitySettings>,
+    /// `[[design]]`: known designs the refinement also starts from.
+    #[serde(default, rename = "design", skip_serializing_if = "Vec::is_empty")]
+    pub designs: Vec<KnownDesign>,
 }
 
 impl StudySpec {
@@ -115,6 +120,7 @@ impl StudySpec {
             optimiser: Optimiser::default(),
             evaluation: EvaluationSettings::default(),
             sensitivity: None,
+            designs: Vec::new(),
         }
     }
 

@@ -222,6 +222,14 @@ impl StudySpec {
                 "must be > 0 s",
             ));
         }
+        if !self.designs.is_empty() && (self.objective.scores.is_some() || !self.optimiser.refine) {
+            return Err(bad(
+                "design",
+                format!("{} designs", self.designs.len()),
+                "known designs start the refinement: they need a single objective \
+                 (objective.score) and optimiser.refine = true",
+            ));
+        }
         if !(self.evaluation.penalty.is_finite() && self.evaluation.penalty >= 0.0) {
             return Err(bad(
                 "evaluation.penalty",
@@ -239,6 +247,9 @@ impl StudySpec {
     /// budget shares of its combinations.
     pub fn check_against(&self, base: &crate::config::Model) -> Result<(), ConfigError> {
         let space = crate::study::space::Space::new(&self.variables, base)?;
+        for (i, d) in self.designs.iter().enumerate() {
+            d.point(i, &space, base)?;
+        }
         self.check_searches_fit(&space)
     }
 
