@@ -580,6 +580,11 @@ fn bad_mixed_variables_get_clear_errors() {
             "[[variable]]\nkey = \"controller.kind\"\nchoices = [\"none\", \"range-threshold\"]\n[[variable]]\nkey = \"mechanism.l2\"\nmin = 0.21\nmax = 0.23\n[[variable]]\nkey = \"controller.threshold\"\nmin = 0.1\nmax = 0.3\nwhen = \"controller.kind=range-threshold\"\n[[design]]\nname = \"mine\"\nset = [\"mechanism.l2=0.22\"]",
             &["design", "optimiser.refine = true"],
         ),
+        // a variable left out takes the base's value, which must lie in its box
+        (
+            "[[variable]]\nkey = \"controller.kind\"\nchoices = [\"none\", \"range-threshold\"]\n[[variable]]\nkey = \"mechanism.l2\"\nmin = 0.1\nmax = 0.2\n[optimiser]\nrefine = true\n[[design]]\nname = \"mine\"\nset = [\"controller.kind=none\"]",
+            &["design[0].set", "mechanism.l2=", "outside the variable's bounds [0.1, 0.2]", "the base design's value: set it"],
+        ),
     ];
     for (i, (vars, words)) in cases.iter().enumerate() {
         let text = format!(

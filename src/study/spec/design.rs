@@ -4,6 +4,7 @@
 
 use crate::config::{bad, ConfigError, Model};
 use crate::study::space::{base_value, value_text, Level, Point, Space};
+use crate::study::spec::Variable;
 use serde::{Deserialize, Serialize};
 
 /// One known design: a name for the reports and the variables' values.
@@ -49,51 +50,55 @@ impl KnownDesign {
             }
             given[i] = Some(v.to_string());
         }
+        // the file's entries; a variable left out stands at the base, as a
+        // baseline's does, and is made explicit below
         let mut p = Point {
             values: vec![0.0; vars.len()],
             levels: vec![Level::Inactive; vars.len()],
         };
         for (i, v) in vars.iter().enumerate() {
-            // a variable left out: the base design's value
-            let text = match &given[i] {
-                Some(t) => t.clone(),
-                None => match base_value(base, &v.key).filter(|_| v.is_categorical()) {
-                    Some(b) => value_text(&b),
-                    None => match base.number(&v.key) {
-                        Some(x) => format!("{x:?}"),
-                        None => continue,
-                    },
-                },
-            };
+            let Some(text) = &given[i] else { continue };
             let choice = (0..v.options().len())
-                .find(|&k| !v.is_range(k) && value_text(&v.options()[k]) == text);
+                .find(|&k| !v.is_range(k) && value_text(&v.options()[k]) == *text);
             if let Some(k) = choice {
                 p.levels[i] = Level::Choice(k);
             } else if v.has_range() {
                 let x: f64 = text
                     .parse()
                     .map_err(|_| bad(&key, format!("{}={text}", v.key), "is not a number"))?;
-                let (lo, hi) = (v.min.min(v.max), v.max.max(v.min));
-                if !(lo..=hi).contains(&x) {
-                    let whose = if given[i].is_some() {
-                        ""
-                    } else {
-                        " (the base design's value: set it)"
-                    };
-                    return Err(bad(
-                        &key,
-                        format!("{}={text}", v.key),
-                        format!("lies outside the variable's bounds [{lo}, {hi}]{whose}"),
-                    ));
-                }
                 p.values[i] = x;
                 p.levels[i] = Level::Number;
             } else {
-                let options: Vec<String> = v.options().iter().map(value_text).collect();
+                return Err(not_a_choice(&key, v, text));
+            }
+        }
+        // the base's choices and numbers where the file leaves them out
+        let combo = space.choices_in_effect(base, &p);
+        for (i, v) in vars.iter().enumerate() {
+            match combo[i] {
+                Some(k) if given[i].is_none() && !v.is_range(k) => p.levels[i] = Level::Choice(k),
+                None if given[i].is_none() && v.is_categorical() => {
+                    let b = base_value(base, &v.key).map_or(String::new(), |b| value_text(&b));
+                    return Err(not_a_choice(&key, v, &b));
+                }
+                _ => {}
+            }
+        }
+        let mut p = space.explicit_numbers(base, &p);
+        for (i, v) in vars.iter().enumerate() {
+            let x = p.values[i];
+            if p.levels[i] == Level::Number && !(v.min..=v.max).contains(&x) {
+                let (text, whose) = match &given[i] {
+                    Some(t) => (t.clone(), ""),
+                    None => (format!("{x:?}"), " (the base design's value: set it)"),
+                };
                 return Err(bad(
                     &key,
                     format!("{}={text}", v.key),
-                    format!("is none of its choices ({})", options.join(", ")),
+                    format!(
+                        "lies outside the variable's bounds [{}, {}]{whose}",
+                        v.min, v.max
+                    ),
                 ));
             }
         }
@@ -117,4 +122,15 @@ impl KnownDesign {
         }
         Ok(p)
     }
+}
+
+/// The error for a value of categorical variable `v` that is none of its
+/// choices (and it has no range).
+fn not_a_choice(key: &str, v: &Variable, text: &str) -> ConfigError {
+    let options: Vec<String> = v.options().iter().map(value_text).collect();
+    bad(
+        key,
+        format!("{}={text}", v.key),
+        format!("is none of its choices ({})", options.join(", ")),
+    )
 }
